@@ -1,0 +1,11 @@
+# Every compute shader variant, compiled by glslc at build time and embedded in
+# vge_shaders (see cmake/EmbedShaders.cmake). Name = what ops ask the registry for.
+vggt_edge_shader(elementwise elementwise.comp)
+vggt_edge_shader(layernorm layernorm.comp)
+vggt_edge_shader(softmax softmax.comp)
+vggt_edge_shader(gemm_f32 gemm.comp)
+vggt_edge_shader(gemm_f32_vec4 gemm.comp DEFINES VEC4)
+
+add_library(vge_shaders STATIC)
+vggt_edge_embed_shaders(vge_shaders)
+target_include_directories(vge_shaders PRIVATE ${PROJECT_SOURCE_DIR}/src)

@@ -1,0 +1,10 @@
+# cli: the `vggt-edge` program; one file per subcommand.
+add_executable(vggt-edge
+  main.cpp
+  cmd_info.cpp
+  cmd_bench.cpp
+  cmd_selfcheck.cpp)
+target_include_directories(vggt-edge PRIVATE ${PROJECT_SOURCE_DIR}/src)
+target_link_libraries(vggt-edge PRIVATE vge_ops vge_ops_ref CLI11::CLI11 Eigen3::Eigen OpenMP::OpenMP_CXX)
+# The program lives at build/vggt-edge (the README's path), not build/src/cli/.
+set_target_properties(vggt-edge PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})

@@ -1,0 +1,92 @@
+// `vggt-edge selfcheck [--json]`: runs the first kernels on awkward shapes on the
+// selected device and compares them with the CPU references. A quick "does this
+// device compute correctly" for users and for `tools/dev demo`.
+#include <cmath>
+#include <cstdio>
+#include <iostream>
+#include <memory>
+#include <nlohmann/json.hpp>
+
+#include "cli/bench_util.h"
+#include "cli/commands.h"
+#include "ops/elementwise.h"
+#include "ops/gemm.h"
+#include "ops/norm.h"
+#include "ops/ref/reference.h"
+#include "runtime/context.h"
+#include "runtime/vk_check.h"
+
+namespace vge::cli {
+
+namespace {
+
+double max_rel_err(const std::vector<float>& got, const std::vector<float>& want) {
+  double err = 0, scale = 0;
+  for (size_t i = 0; i < want.size(); ++i) {
+    if (!std::isfinite(got[i])) return INFINITY;
+    err = std::max(err, double(std::fabs(got[i] - want[i])));
+    scale = std::max(scale, double(std::fabs(want[i])));
+  }
+  return scale > 0 ? err / scale : err;
+}
+
+}  // namespace
+
+void add_selfcheck_command(CLI::App& app) {
+  auto* cmd = app.add_subcommand("selfcheck", "Check the kernels on this device against CPU references");
+  auto json = std::make_shared<bool>(false);
+  cmd->add_flag("--json", *json, "machine-readable output");
+  cmd->callback([json] {
+    Context ctx;
+    Recorder rec(ctx);
+    nlohmann::json results = nlohmann::json::array();
+    bool all_ok = true;
+    auto report = [&](const char* op, const std::string& shape, double err, double tol) {
+      const bool ok = err <= tol;
+      all_ok = all_ok && ok;
+      results.push_back({{"op", op}, {"shape", shape}, {"max_rel_err", err}, {"tolerance", tol}, {"ok", ok}});
+      if (!*json) std::printf("  %-10s %-14s max rel err %.2e (tol %.0e)  %s\n", op, shape.c_str(), err, tol, ok ? "ok" : "FAILED");
+    };
+    if (!*json) std::printf("selfcheck on %s\n", ctx.caps().name.c_str());
+
+    {  // GEMM with bias, odd sizes on every axis (and the vec4 path).
+      for (auto [M, N, K] : {std::tuple<int64_t, int64_t, int64_t>{257, 33, 67}, {65, 129, 256}}) {
+        auto xh = random_floats(M * K, 11), wh = random_floats(N * K, 12), bh = random_floats(N, 13);
+        Tensor x = Tensor::from_host(ctx, {M, K}, xh.data(), "x"), w = Tensor::from_host(ctx, {N, K}, wh.data(), "w"),
+               b = Tensor::from_host(ctx, {N}, bh.data(), "b"), y(ctx, {M, N}, DType::F32, "y");
+        const TensorView bv = b.view();
+        ops::linear(rec, x, w, &bv, y);
+        rec.run();
+        std::vector<float> want(M * N);
+        ref::linear(xh, wh, bh, M, N, K, want);
+        report("gemm", std::to_string(M) + "x" + std::to_string(N) + "x" + std::to_string(K),
+               max_rel_err(y.to_host(ctx), want), 1e-5);
+      }
+    }
+    {  // LayerNorm and softmax over an odd row length.
+      const int64_t rows = 33, C = 1025;
+      auto xh = random_floats(rows * C, 21, -3, 3), wh = random_floats(C, 22), bh = random_floats(C, 23);
+      Tensor x = Tensor::from_host(ctx, {rows, C}, xh.data(), "x"), w = Tensor::from_host(ctx, {C}, wh.data(), "w"),
+             b = Tensor::from_host(ctx, {C}, bh.data(), "b"), y(ctx, {rows, C}, DType::F32, "y"),
+             s(ctx, {rows, C}, DType::F32, "s");
+      const TensorView wv = w.view(), bv = b.view();
+      ops::layer_norm(rec, x, &wv, &bv, 1e-6f, y);
+      ops::softmax(rec, x, 0.125f, s);
+      rec.run();
+      std::vector<float> want(rows * C);
+      ref::layer_norm(xh, wh, bh, rows, C, 1e-6f, want);
+      report("layernorm", "33x1025", max_rel_err(y.to_host(ctx), want), 1e-5);
+      ref::softmax(xh, rows, C, 0.125f, want);
+      report("softmax", "33x1025", max_rel_err(s.to_host(ctx), want), 1e-5);
+      ops::unary(rec, ops::Elementwise::Gelu, x, y);
+      rec.run();
+      for (size_t i = 0; i < want.size(); ++i) want[i] = ref::gelu(xh[i]);
+      report("gelu", "33x1025", max_rel_err(y.to_host(ctx), want), 1e-6);
+    }
+    if (*json) std::cout << nlohmann::json{{"device", ctx.caps().name}, {"ok", all_ok}, {"checks", results}}.dump(2) << "\n";
+    if (!all_ok) throw vge::Error("selfcheck failed: a kernel disagrees with its CPU reference on " + ctx.caps().name);
+    if (ctx.validation_messages() > 0) throw vge::Error("selfcheck: the validation layer reported problems");
+  });
+}
+
+}  // namespace vge::cli

@@ -1,0 +1,1 @@
+# io: placeholder until its issue lands.

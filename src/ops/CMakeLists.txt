@@ -1,0 +1,11 @@
+# ops: one thin wrapper per shader family; checks shapes, picks the variant,
+# fills the named push-constant struct and records dispatches.
+add_library(vge_ops STATIC
+  elementwise.cpp
+  norm.cpp
+  gemm.cpp)
+target_link_libraries(vge_ops PUBLIC vge_runtime)
+
+# Plain CPU references of every op (tests, selfcheck, benchmarks).
+add_library(vge_ops_ref STATIC ref/reference.cpp)
+target_include_directories(vge_ops_ref PUBLIC ${PROJECT_SOURCE_DIR}/src)

@@ -1,0 +1,1 @@
+# quant: placeholder until its issue lands.

@@ -1,0 +1,14 @@
+# runtime: Vulkan instance, device choice and capabilities, memory, pipelines,
+# the dispatch recorder with timestamps. Depends on nothing else of ours.
+add_library(vge_runtime STATIC
+  vk_check.cpp
+  instance.cpp
+  device_caps.cpp
+  device_select.cpp
+  context.cpp
+  memory.cpp
+  recorder.cpp
+  tensor.cpp
+  shader_registry.cpp)
+target_include_directories(vge_runtime PUBLIC ${PROJECT_SOURCE_DIR}/src ${PROJECT_SOURCE_DIR}/include)
+target_link_libraries(vge_runtime PUBLIC Vulkan::Vulkan nlohmann_json::nlohmann_json PRIVATE vge_shaders)

@@ -1,0 +1,80 @@
+#pragma once
+// What a physical device can do, queried once: the facts kernels are chosen by.
+#include <vulkan/vulkan.h>
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json_fwd.hpp>
+
+namespace vge {
+
+struct MemoryHeapInfo {
+  uint64_t size = 0;
+  bool device_local = false;
+};
+
+struct DeviceCaps {
+  std::string name;
+  std::string type;  // "discrete", "integrated", "virtual", "cpu", "other"
+  VkPhysicalDeviceType vk_type = VK_PHYSICAL_DEVICE_TYPE_OTHER;
+  uint32_t api_version = 0;
+  uint32_t driver_version = 0;
+  uint32_t vendor_id = 0;
+  uint32_t device_id = 0;
+  std::string driver_name;
+  std::string driver_info;
+
+  // Limits.
+  uint64_t max_storage_buffer_range = 0;
+  uint64_t max_memory_allocation_size = 0;
+  uint32_t max_push_constants_size = 0;
+  uint32_t max_shared_memory = 0;
+  uint32_t max_workgroup_invocations = 0;
+  uint32_t max_workgroup_size[3] = {0, 0, 0};
+  uint32_t max_workgroup_count[3] = {0, 0, 0};
+  uint32_t max_texel_buffer_elements = 0;
+  uint64_t min_storage_buffer_offset_alignment = 0;
+  uint64_t min_texel_buffer_offset_alignment = 0;
+
+  // Subgroups.
+  uint32_t subgroup_size = 0;
+  uint32_t min_subgroup_size = 0;
+  uint32_t max_subgroup_size = 0;
+  bool subgroup_size_control = false;
+  bool subgroup_basic = false, subgroup_arithmetic = false, subgroup_shuffle = false,
+       subgroup_ballot = false;
+
+  // Numeric features.
+  bool storage_16bit = false;  // storageBuffer16BitAccess
+  bool storage_8bit = false;   // storageBuffer8BitAccess
+  bool shader_float16 = false;
+  bool shader_int8 = false;
+  bool shader_int64 = false;
+  bool integer_dot_product = false;  // VK_KHR_shader_integer_dot_product
+  bool integer_dot_product_accelerated = false;
+  bool cooperative_matrix = false;  // VK_KHR_cooperative_matrix
+  bool push_descriptor = false;
+
+  // Timing.
+  bool timestamps = false;  // compute queue has timestampValidBits > 0
+  uint32_t timestamp_valid_bits = 0;
+  double timestamp_period_ns = 0;
+
+  // Memory.
+  std::vector<MemoryHeapInfo> heaps;
+  bool uma = false;  // a device-local memory type that is also host-visible and coherent
+  uint64_t device_local_bytes = 0;
+
+  uint32_t compute_queue_family = UINT32_MAX;
+  std::vector<std::string> extensions;
+
+  bool has_extension(const char* name) const;
+};
+
+DeviceCaps query_device_caps(VkPhysicalDevice pd);
+
+nlohmann::json to_json(const DeviceCaps& caps);
+
+}  // namespace vge

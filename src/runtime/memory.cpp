@@ -1,0 +1,225 @@
+#include "runtime/memory.h"
+
+#include <algorithm>
+#include <cstdio>
+#include <cstdlib>
+
+#include "runtime/vk_check.h"
+
+namespace vge {
+
+std::string format_bytes(uint64_t bytes) {
+  char buf[64];
+  if (bytes >= (1ull << 30))
+    std::snprintf(buf, sizeof buf, "%.2f GiB", bytes / double(1ull << 30));
+  else
+    std::snprintf(buf, sizeof buf, "%.1f MiB", bytes / double(1ull << 20));
+  return buf;
+}
+
+BufferSpan BufferSpan::sub(VkDeviceSize off, VkDeviceSize bytes) const {
+  if (off > size || bytes > size - off)
+    throw Error("buffer sub-range [" + std::to_string(off) + ", +" + std::to_string(bytes) +
+                ") outside a buffer of " + std::to_string(size) + " bytes");
+  BufferSpan s = *this;
+  s.offset += off;
+  s.size = bytes;
+  if (s.host) s.host += off;
+  return s;
+}
+
+Buffer& Buffer::operator=(Buffer&& o) noexcept {
+  if (this != &o) {
+    reset();
+    owner_ = o.owner_;
+    block_ = o.block_;
+    size_ = o.size_;
+    reserved_ = o.reserved_;
+    span_ = o.span_;
+    o.owner_ = nullptr;
+    o.span_ = {};
+  }
+  return *this;
+}
+
+void Buffer::reset() {
+  if (owner_) {
+    // The block's buffer offset is where our range starts; span_.offset is that offset.
+    owner_->release(block_, span_.offset, reserved_);
+    owner_ = nullptr;
+    span_ = {};
+  }
+}
+
+namespace {
+VkDeviceSize align_up(VkDeviceSize v, VkDeviceSize a) { return (v + a - 1) / a * a; }
+}  // namespace
+
+Allocator::Allocator(VkDevice device, VkPhysicalDevice pd, const DeviceCaps& caps)
+    : device_(device) {
+  alignment_ = std::max<VkDeviceSize>({256, caps.min_storage_buffer_offset_alignment,
+                                       caps.min_texel_buffer_offset_alignment});
+  max_allocation_ = caps.max_memory_allocation_size ? caps.max_memory_allocation_size
+                                                    : (VkDeviceSize(1) << 30);
+  block_size_ = std::min<VkDeviceSize>(256ull << 20, max_allocation_);
+  stats_.budget = caps.device_local_bytes;
+  if (const char* env = std::getenv("VGGT_EDGE_MEMORY_BUDGET_MB"))  // testing / sharing a GPU
+    stats_.budget = std::strtoull(env, nullptr, 10) << 20;
+  usage_ = VK_BUFFER_USAGE_STORAGE_BUFFER_BIT | VK_BUFFER_USAGE_UNIFORM_TEXEL_BUFFER_BIT |
+           VK_BUFFER_USAGE_STORAGE_TEXEL_BUFFER_BIT | VK_BUFFER_USAGE_TRANSFER_SRC_BIT |
+           VK_BUFFER_USAGE_TRANSFER_DST_BIT;
+
+  // The memory type: host-visible + coherent device-local on UMA, device-local otherwise.
+  VkBufferCreateInfo probe{VK_STRUCTURE_TYPE_BUFFER_CREATE_INFO};
+  probe.size = 4096;
+  probe.usage = usage_;
+  VkBuffer tmp;
+  VGE_VK_CHECK(vkCreateBuffer(device_, &probe, nullptr, &tmp));
+  VkMemoryRequirements req;
+  vkGetBufferMemoryRequirements(device_, tmp, &req);
+  vkDestroyBuffer(device_, tmp, nullptr);
+  alignment_ = std::max(alignment_, req.alignment);
+
+  VkPhysicalDeviceMemoryProperties mem;
+  vkGetPhysicalDeviceMemoryProperties(pd, &mem);
+  const VkMemoryPropertyFlags mapped = VK_MEMORY_PROPERTY_HOST_VISIBLE_BIT | VK_MEMORY_PROPERTY_HOST_COHERENT_BIT;
+  auto find = [&](VkMemoryPropertyFlags want) -> uint32_t {
+    for (uint32_t i = 0; i < mem.memoryTypeCount; ++i)
+      if ((req.memoryTypeBits & (1u << i)) && (mem.memoryTypes[i].propertyFlags & want) == want)
+        return i;
+    return UINT32_MAX;
+  };
+  if (caps.uma) memory_type_ = find(VK_MEMORY_PROPERTY_DEVICE_LOCAL_BIT | mapped);
+  host_visible_ = memory_type_ != UINT32_MAX;
+  if (!host_visible_) memory_type_ = find(VK_MEMORY_PROPERTY_DEVICE_LOCAL_BIT);
+  if (memory_type_ == UINT32_MAX) memory_type_ = find(0);
+  if (memory_type_ == UINT32_MAX) throw Error("no Vulkan memory type can hold storage buffers");
+  if (!host_visible_) host_visible_ = (mem.memoryTypes[memory_type_].propertyFlags & mapped) == mapped;
+  const uint32_t heap = mem.memoryTypes[memory_type_].heapIndex;
+  if (!std::getenv("VGGT_EDGE_MEMORY_BUDGET_MB")) stats_.budget = mem.memoryHeaps[heap].size;
+}
+
+Allocator::~Allocator() {
+  for (auto& b : blocks_)
+    if (b) destroy_block(*b);
+}
+
+void Allocator::destroy_block(Block& b) {
+  if (b.buffer) vkDestroyBuffer(device_, b.buffer, nullptr);
+  if (b.memory) vkFreeMemory(device_, b.memory, nullptr);
+  stats_.reserved -= b.size;
+  --stats_.blocks;
+  b = Block{};
+}
+
+uint32_t Allocator::create_block(VkDeviceSize bytes, const std::string& what) {
+  if (bytes > max_allocation_)
+    throw OutOfDeviceMemory("device out of memory: " + what + " needs " + format_bytes(bytes) +
+                            " in one range, more than the device's maxMemoryAllocationSize of " +
+                            format_bytes(max_allocation_));
+  if (stats_.reserved + bytes > stats_.budget)
+    throw OutOfDeviceMemory("device out of memory: " + what + " needs " + format_bytes(bytes) +
+                            " more, " + format_bytes(stats_.reserved) + " of the device's " +
+                            format_bytes(stats_.budget) +
+                            " are already reserved (use fewer frames, a smaller image, or "
+                            "quantized weights)");
+  auto b = std::make_unique<Block>();
+  b->size = bytes;
+  VkMemoryAllocateInfo ai{VK_STRUCTURE_TYPE_MEMORY_ALLOCATE_INFO};
+  ai.allocationSize = bytes;
+  ai.memoryTypeIndex = memory_type_;
+  VkResult r = vkAllocateMemory(device_, &ai, nullptr, &b->memory);
+  if (r == VK_ERROR_OUT_OF_DEVICE_MEMORY || r == VK_ERROR_OUT_OF_HOST_MEMORY)
+    throw OutOfDeviceMemory("device out of memory: the driver refused " + format_bytes(bytes) +
+                            " for " + what + " (" + vk_result_name(r) + ", " +
+                            format_bytes(stats_.reserved) + " already reserved)");
+  VGE_VK_CHECK(r);
+  VkBufferCreateInfo bi{VK_STRUCTURE_TYPE_BUFFER_CREATE_INFO};
+  bi.size = bytes;
+  bi.usage = usage_;
+  r = vkCreateBuffer(device_, &bi, nullptr, &b->buffer);
+  if (r != VK_SUCCESS) {
+    vkFreeMemory(device_, b->memory, nullptr);
+    vk_check(r, "vkCreateBuffer");
+  }
+  VGE_VK_CHECK(vkBindBufferMemory(device_, b->buffer, b->memory, 0));
+  if (host_visible_) {
+    void* p = nullptr;
+    VGE_VK_CHECK(vkMapMemory(device_, b->memory, 0, VK_WHOLE_SIZE, 0, &p));
+    b->mapped = static_cast<std::byte*>(p);
+  }
+  b->free.emplace(0, bytes);
+  stats_.reserved += bytes;
+  stats_.peak_reserved = std::max(stats_.peak_reserved, stats_.reserved);
+  ++stats_.blocks;
+  for (uint32_t i = 0; i < blocks_.size(); ++i)
+    if (!blocks_[i]) {
+      blocks_[i] = std::move(b);
+      return i;
+    }
+  blocks_.push_back(std::move(b));
+  return static_cast<uint32_t>(blocks_.size() - 1);
+}
+
+Buffer Allocator::allocate(VkDeviceSize bytes, const std::string& what) {
+  if (bytes == 0) bytes = 1;  // a zero-sized tensor still gets a valid, bindable range
+  const VkDeviceSize need = align_up(bytes, alignment_);
+  uint32_t block = UINT32_MAX;
+  VkDeviceSize offset = 0;
+  for (uint32_t i = 0; i < blocks_.size() && block == UINT32_MAX; ++i) {
+    if (!blocks_[i]) continue;
+    for (auto& [off, sz] : blocks_[i]->free)
+      if (sz >= need) {
+        block = i;
+        offset = off;
+        break;
+      }
+  }
+  if (block == UINT32_MAX) {
+    block = create_block(std::max(need, block_size_), what);
+    offset = 0;
+  }
+  Block& b = *blocks_[block];
+  auto it = b.free.find(offset);
+  VkDeviceSize remaining = it->second - need;
+  b.free.erase(it);
+  if (remaining) b.free.emplace(offset + need, remaining);
+  b.used += need;
+  stats_.in_use += need;
+  stats_.peak_in_use = std::max(stats_.peak_in_use, stats_.in_use);
+
+  Buffer buf;
+  buf.owner_ = this;
+  buf.block_ = block;
+  buf.size_ = bytes;
+  buf.reserved_ = need;
+  buf.span_ = BufferSpan{b.buffer, offset, bytes, b.mapped ? b.mapped + offset : nullptr};
+  return buf;
+}
+
+void Allocator::release(uint32_t block, VkDeviceSize offset, VkDeviceSize bytes) {
+  Block& b = *blocks_[block];
+  auto [it, inserted] = b.free.emplace(offset, bytes);
+  (void)inserted;
+  // Coalesce with the neighbours so large tensors find room again.
+  if (auto next = std::next(it); next != b.free.end() && it->first + it->second == next->first) {
+    it->second += next->second;
+    b.free.erase(next);
+  }
+  if (it != b.free.begin()) {
+    auto prev = std::prev(it);
+    if (prev->first + prev->second == it->first) {
+      prev->second += it->second;
+      b.free.erase(it);
+    }
+  }
+  b.used -= bytes;
+  stats_.in_use -= bytes;
+  // Empty blocks go back to the driver at once: peak device memory stays what the model needs.
+  if (b.used == 0) {
+    destroy_block(b);
+    blocks_[block].reset();
+  }
+}
+
+}  // namespace vge

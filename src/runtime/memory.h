@@ -1,0 +1,110 @@
+#pragma once
+// Device memory in a few large blocks, sub-allocated (never one VkDeviceMemory
+// per tensor). Each block carries one VkBuffer over its whole range, so a
+// tensor is (block buffer, offset, size). On UMA devices (integrated GPUs,
+// lavapipe) blocks are host-visible and persistently mapped: the host writes
+// tensors directly; elsewhere Context::upload/download go through staging.
+#include <vulkan/vulkan.h>
+
+#include <cstddef>
+#include <cstdint>
+#include <map>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "runtime/device_caps.h"
+
+namespace vge {
+
+class Allocator;
+
+// A non-owning view of a buffer range: what a descriptor binds.
+struct BufferSpan {
+  VkBuffer buffer = VK_NULL_HANDLE;
+  VkDeviceSize offset = 0;
+  VkDeviceSize size = 0;
+  std::byte* host = nullptr;  // mapped address of `offset`, or null when not host-visible
+
+  BufferSpan sub(VkDeviceSize off, VkDeviceSize bytes) const;
+};
+
+// An owning sub-allocation; move-only, returns its range to the allocator.
+class Buffer {
+ public:
+  Buffer() = default;
+  ~Buffer() { reset(); }
+  Buffer(Buffer&& o) noexcept { *this = std::move(o); }
+  Buffer& operator=(Buffer&& o) noexcept;
+  Buffer(const Buffer&) = delete;
+  Buffer& operator=(const Buffer&) = delete;
+
+  explicit operator bool() const { return owner_ != nullptr; }
+  VkDeviceSize size() const { return size_; }
+  BufferSpan span() const { return span_; }
+  BufferSpan span(VkDeviceSize off, VkDeviceSize bytes) const { return span_.sub(off, bytes); }
+  std::byte* host() const { return span_.host; }
+  void reset();
+
+ private:
+  friend class Allocator;
+  Allocator* owner_ = nullptr;
+  uint32_t block_ = 0;
+  VkDeviceSize size_ = 0;       // requested bytes
+  VkDeviceSize reserved_ = 0;   // bytes taken from the block (aligned)
+  BufferSpan span_;
+};
+
+struct MemoryStats {
+  uint64_t in_use = 0;       // bytes handed out to live buffers
+  uint64_t peak_in_use = 0;  // maximum of in_use since creation / reset_peak()
+  uint64_t reserved = 0;     // bytes of VkDeviceMemory currently allocated
+  uint64_t peak_reserved = 0;
+  uint64_t budget = 0;       // what we allow ourselves to reserve
+  size_t blocks = 0;
+};
+
+class Allocator {
+ public:
+  Allocator(VkDevice device, VkPhysicalDevice pd, const DeviceCaps& caps);
+  ~Allocator();
+  Allocator(const Allocator&) = delete;
+  Allocator& operator=(const Allocator&) = delete;
+
+  // `what` names the tensor in error messages ("device out of memory ... for <what>").
+  Buffer allocate(VkDeviceSize bytes, const std::string& what);
+
+  bool host_visible() const { return host_visible_; }
+  VkDeviceSize alignment() const { return alignment_; }
+  VkDeviceSize block_size() const { return block_size_; }
+  const MemoryStats& stats() const { return stats_; }
+  void reset_peak() { stats_.peak_in_use = stats_.in_use; stats_.peak_reserved = stats_.reserved; }
+
+ private:
+  friend class Buffer;
+  struct Block {
+    VkDeviceMemory memory = VK_NULL_HANDLE;
+    VkBuffer buffer = VK_NULL_HANDLE;
+    VkDeviceSize size = 0;
+    std::byte* mapped = nullptr;
+    std::map<VkDeviceSize, VkDeviceSize> free;  // offset -> size, coalesced
+    VkDeviceSize used = 0;
+  };
+  uint32_t create_block(VkDeviceSize bytes, const std::string& what);
+  void destroy_block(Block& b);
+  void release(uint32_t block, VkDeviceSize offset, VkDeviceSize bytes);
+
+  VkDevice device_;
+  VkDeviceSize alignment_ = 256;
+  VkDeviceSize block_size_ = 256ull << 20;
+  VkDeviceSize max_allocation_ = 0;
+  VkBufferUsageFlags usage_ = 0;
+  uint32_t memory_type_ = UINT32_MAX;
+  bool host_visible_ = false;
+  std::vector<std::unique_ptr<Block>> blocks_;  // null entries are destroyed blocks
+  MemoryStats stats_;
+};
+
+std::string format_bytes(uint64_t bytes);
+
+}  // namespace vge

@@ -1,0 +1,93 @@
+#pragma once
+// Records many dispatches into one command buffer and submits them at once
+// (lavapipe: ~16 µs per dispatch, 20-45 µs per submit; batching matters).
+// Between dependent dispatches it puts a full compute->compute barrier, and it
+// writes a GPU timestamp around each dispatch: the profiler's raw data.
+#include <vulkan/vulkan.h>
+
+#include <array>
+#include <cstdint>
+#include <initializer_list>
+#include <string>
+#include <vector>
+
+#include "runtime/memory.h"
+#include "runtime/pipeline.h"
+
+namespace vge {
+
+class Context;
+
+struct Binding {
+  BufferSpan span;
+  VkFormat texel_format = VK_FORMAT_UNDEFINED;  // for BindingKind::UniformTexel
+
+  Binding(const BufferSpan& s) : span(s) {}  // NOLINT: a span binds as a storage buffer
+  Binding(const BufferSpan& s, VkFormat f) : span(s), texel_format(f) {}
+};
+
+struct Groups {
+  uint32_t x = 1, y = 1, z = 1;
+};
+
+// What a dispatch is, for the profiler: name + shape label, work done.
+struct DispatchInfo {
+  std::string op;     // "gemm", "layernorm", ...
+  std::string shape;  // "1374x3072x1024"
+  double flops = 0;
+  double bytes = 0;
+};
+
+struct DispatchRecord {
+  DispatchInfo info;
+  Groups groups;
+  double gpu_us = -1;  // from timestamps after run(); -1 when unavailable
+};
+
+class Recorder {
+ public:
+  explicit Recorder(Context& ctx, bool timestamps = true);
+  ~Recorder();
+  Recorder(const Recorder&) = delete;
+  Recorder& operator=(const Recorder&) = delete;
+
+  template <class Push>
+  void dispatch(const Kernel& k, std::initializer_list<Binding> bindings, const Push& push,
+                Groups groups, DispatchInfo info = {}) {
+    dispatch_raw(k, bindings, &push, sizeof(Push), groups, std::move(info));
+  }
+  void dispatch_raw(const Kernel& k, std::initializer_list<Binding> bindings, const void* push,
+                    uint32_t push_size, Groups groups, DispatchInfo info);
+
+  // Submit everything recorded, wait, read timestamps. The recorder is then empty
+  // and can record again; records() keeps the last run's dispatches.
+  void run();
+
+  Context& ctx() const { return ctx_; }
+  size_t pending() const { return pending_.size(); }
+  const std::vector<DispatchRecord>& records() const { return done_; }
+  // First-timestamp to last-timestamp of the last run, in µs (-1 without timestamps).
+  double gpu_span_us() const { return span_us_; }
+
+ private:
+  void begin();
+  VkDescriptorSet allocate_set(VkDescriptorSetLayout layout);
+  void new_pool();
+  void release_transients();
+
+  Context& ctx_;
+  bool timestamps_ = false;
+  VkCommandBuffer cb_ = VK_NULL_HANDLE;
+  bool recording_ = false;
+  std::vector<VkDescriptorPool> pools_;
+  size_t pool_in_use_ = 0;
+  std::vector<VkBufferView> views_;
+  std::vector<VkQueryPool> query_pools_;
+  uint32_t queries_used_ = 0;
+  std::vector<DispatchRecord> pending_;
+  std::vector<DispatchRecord> done_;
+  double span_us_ = -1;
+  VkFence fence_ = VK_NULL_HANDLE;
+};
+
+}  // namespace vge

@@ -1,0 +1,63 @@
+#pragma once
+// Device tensors: a dtype, a row-major shape and a buffer range. Tensor owns
+// its memory; TensorView is what ops take, so slices (frames, token ranges,
+// QKV parts) are views of one allocation, never copies.
+#include <cstdint>
+#include <initializer_list>
+#include <string>
+#include <vector>
+
+#include "runtime/memory.h"
+
+namespace vge {
+
+class Context;
+
+enum class DType : uint8_t { F32, F16, BF16, I8, U8, I32, I64 };
+
+size_t dtype_size(DType t);
+const char* dtype_name(DType t);
+
+using Shape = std::vector<int64_t>;
+int64_t numel(const Shape& s);
+std::string shape_string(const Shape& s);
+
+struct TensorView {
+  BufferSpan span;
+  Shape shape;
+  DType dtype = DType::F32;
+
+  int64_t numel() const { return vge::numel(shape); }
+  int64_t dim(int i) const { return shape.at(i < 0 ? shape.size() + i : i); }
+  size_t bytes() const { return size_t(numel()) * dtype_size(dtype); }
+  // Rows [first, first+count) of the leading dimension, as a view.
+  TensorView rows(int64_t first, int64_t count) const;
+  TensorView reshaped(Shape s) const;
+};
+
+class Tensor {
+ public:
+  Tensor() = default;
+  Tensor(Context& ctx, Shape shape, DType dtype, const std::string& name);
+
+  static Tensor from_host(Context& ctx, Shape shape, const float* data, const std::string& name);
+
+  TensorView view() const { return TensorView{buffer_.span(0, bytes()), shape_, dtype_}; }
+  operator TensorView() const { return view(); }  // NOLINT: a tensor is usable where a view is
+  const Shape& shape() const { return shape_; }
+  DType dtype() const { return dtype_; }
+  int64_t numel() const { return vge::numel(shape_); }
+  size_t bytes() const { return size_t(numel()) * dtype_size(dtype_); }
+  const std::string& name() const { return name_; }
+
+  void upload(Context& ctx, const void* data, size_t bytes);
+  std::vector<float> to_host(Context& ctx) const;  // F32 tensors
+
+ private:
+  Buffer buffer_;
+  Shape shape_;
+  DType dtype_ = DType::F32;
+  std::string name_;
+};
+
+}  // namespace vge

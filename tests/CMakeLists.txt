@@ -1,0 +1,22 @@
+find_package(GTest REQUIRED)
+include(GoogleTest)
+
+# One test binary per src/ library; each runs with the Vulkan validation layer on
+# (VGGT_EDGE_VALIDATE=1) and fails on any validation message (tests/support).
+add_library(vge_test_support STATIC support/test_main.cpp support/gpu_fixture.cpp)
+target_include_directories(vge_test_support PUBLIC ${PROJECT_SOURCE_DIR}/src ${PROJECT_SOURCE_DIR}/tests)
+target_link_libraries(vge_test_support PUBLIC vge_runtime GTest::gtest)
+target_compile_definitions(vge_test_support PUBLIC VGE_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data")
+
+function(vge_add_test name)
+  add_executable(${name} ${ARGN})
+  target_link_libraries(${name} PRIVATE vge_test_support)
+  gtest_discover_tests(${name}
+    PROPERTIES ENVIRONMENT "VGGT_EDGE_VALIDATE=1"
+    DISCOVERY_TIMEOUT 60)
+endfunction()
+
+vge_add_test(test_runtime runtime/test_device_select.cpp runtime/test_memory.cpp runtime/test_recorder.cpp)
+vge_add_test(test_ops ops/test_elementwise.cpp ops/test_norm.cpp ops/test_gemm.cpp)
+target_link_libraries(test_ops PRIVATE vge_ops vge_ops_ref)
+target_link_libraries(test_runtime PRIVATE vge_ops)

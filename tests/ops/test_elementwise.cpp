@@ -1,0 +1,94 @@
+// Elementwise ops vs the CPU definitions, including broadcasting and GELU (erf).
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "ops/elementwise.h"
+#include "ops/ref/reference.h"
+#include "support/gpu_fixture.h"
+
+namespace vge::test {
+namespace {
+
+class ElementwiseT : public ::testing::TestWithParam<int64_t> {};
+
+TEST_P(ElementwiseT, BinaryWithBroadcast) {
+  const int64_t n = GetParam();
+  Context& ctx = context();
+  const uint32_t seed = test_seed();
+  // b either full-size or one row of length 3 broadcast over n/3 rows (n rounded to a multiple of 3).
+  const int64_t rows = std::max<int64_t>(n / 3, 1), len = 3, total = rows * len;
+  auto ah = random_floats(total, seed), bh = random_floats(total, seed + 1), rh = random_floats(len, seed + 2);
+  GuardedTensor a(ctx, {rows, len}, &ah), b(ctx, {rows, len}, &bh), r(ctx, {len}, &rh), sum(ctx, {rows, len}),
+      prod(ctx, {rows, len}), bsum(ctx, {rows, len}), scaled(ctx, {rows, len});
+  Recorder rec(ctx);
+  ops::add(rec, a, b, sum);
+  ops::mul(rec, a, b, prod);
+  ops::add(rec, a, r, bsum);
+  ops::scale(rec, a, -2.5f, scaled);
+  rec.run();
+  std::vector<float> w_sum(total), w_prod(total), w_bsum(total), w_scaled(total);
+  for (int64_t i = 0; i < total; ++i) {
+    w_sum[i] = ah[i] + bh[i];
+    w_prod[i] = ah[i] * bh[i];
+    w_bsum[i] = ah[i] + rh[i % len];
+    w_scaled[i] = ah[i] * -2.5f;
+  }
+  expect_close(sum.to_host(), w_sum, 0, 0, "add");
+  expect_close(prod.to_host(), w_prod, 0, 0, "mul");
+  expect_close(bsum.to_host(), w_bsum, 0, 0, "add broadcast");
+  expect_close(scaled.to_host(), w_scaled, 0, 0, "scale");
+  EXPECT_EQ(sum.corrupted_guards() + prod.corrupted_guards() + bsum.corrupted_guards() + scaled.corrupted_guards(), 0u);
+}
+
+TEST_P(ElementwiseT, Activations) {
+  const int64_t n = GetParam();
+  Context& ctx = context();
+  auto xh = random_floats(n, test_seed(), -8.f, 8.f);
+  GuardedTensor x(ctx, {n}, &xh), gelu(ctx, {n}), relu(ctx, {n}), ex(ctx, {n}), sig(ctx, {n});
+  Recorder rec(ctx);
+  ops::unary(rec, ops::Elementwise::Gelu, x, gelu);
+  ops::unary(rec, ops::Elementwise::Relu, x, relu);
+  ops::unary(rec, ops::Elementwise::Exp, x, ex);
+  ops::unary(rec, ops::Elementwise::Sigmoid, x, sig);
+  rec.run();
+  std::vector<float> wg(n), wr(n), we(n), ws(n);
+  for (int64_t i = 0; i < n; ++i) {
+    wg[i] = ref::gelu(xh[i]);
+    wr[i] = std::max(xh[i], 0.f);
+    we[i] = std::exp(xh[i]);
+    ws[i] = ref::sigmoid(xh[i]);
+  }
+  expect_close(gelu.to_host(), wg, 2e-6, 1e-12, "gelu (erf)");
+  expect_close(relu.to_host(), wr, 0, 0, "relu");
+  // GLSL allows exp() an error of 3 + 2|x| ulp; at |x| <= 8 that is 19 ulp, we ask for ~8 (1e-6 relative).
+  expect_close(ex.to_host(), we, 1e-6 * 2981.0, 1e-12, "exp");
+  expect_close(sig.to_host(), ws, 1e-6, 1e-12, "sigmoid");
+  EXPECT_EQ(gelu.corrupted_guards() + relu.corrupted_guards() + ex.corrupted_guards() + sig.corrupted_guards(), 0u);
+}
+
+INSTANTIATE_TEST_SUITE_P(Sizes, ElementwiseT, ::testing::Values(1, 3, 33, 257, 1025, 100003));
+
+TEST(ElementwiseGelu, IsTheErfFormNotTanh) {
+  // At x = -3 the erf GELU is -0.0040497; the tanh approximation gives -0.0036374.
+  Context& ctx = context();
+  std::vector<float> xh{-3.f, 1.f, 0.5f};
+  GuardedTensor x(ctx, {3}, &xh), y(ctx, {3});
+  Recorder rec(ctx);
+  ops::unary(rec, ops::Elementwise::Gelu, x, y);
+  rec.run();
+  auto got = y.to_host();
+  EXPECT_NEAR(got[0], -0.0040496886f, 2e-7);
+  EXPECT_NEAR(got[1], 0.8413447f, 2e-7);
+  EXPECT_NEAR(got[2], 0.3457312f, 2e-7);
+}
+
+TEST(ElementwiseErrors, RejectsNonBroadcastingShapes) {
+  Context& ctx = context();
+  Tensor a(ctx, {4, 5}, DType::F32, "a"), b(ctx, {3}, DType::F32, "b"), y(ctx, {4, 5}, DType::F32, "y");
+  Recorder rec(ctx);
+  EXPECT_THROW(ops::add(rec, a, b, y), Error);
+}
+
+}  // namespace
+}  // namespace vge::test

@@ -1,0 +1,85 @@
+// LayerNorm and row softmax vs the CPU reference on odd row counts and widths.
+#include <gtest/gtest.h>
+
+#include "ops/norm.h"
+#include "ops/ref/reference.h"
+#include "support/gpu_fixture.h"
+
+namespace vge::test {
+namespace {
+
+struct RowCase {
+  int64_t rows, C;
+};
+void PrintTo(const RowCase& c, std::ostream* os) { *os << c.rows << "x" << c.C; }
+std::string row_name(const ::testing::TestParamInfo<RowCase>& p) {
+  return "rows" + std::to_string(p.param.rows) + "_C" + std::to_string(p.param.C);
+}
+const auto kRowCases = ::testing::Values(RowCase{1, 1}, RowCase{1, 3}, RowCase{3, 7}, RowCase{33, 64},
+                                         RowCase{257, 33}, RowCase{5, 1025}, RowCase{17, 1024});
+
+class LayerNormT : public ::testing::TestWithParam<RowCase> {};
+
+TEST_P(LayerNormT, AffineAndPlainMatchReference) {
+  const auto [rows, C] = GetParam();
+  const uint32_t seed = test_seed();
+  Context& ctx = context();
+  // An offset mean exercises the two-pass variance.
+  auto xh = random_floats(rows * C, seed, 2.f, 6.f), wh = random_floats(C, seed + 1), bh = random_floats(C, seed + 2);
+  GuardedTensor x(ctx, {rows, C}, &xh), w(ctx, {C}, &wh), b(ctx, {C}, &bh), y(ctx, {rows, C}), y2(ctx, {rows, C});
+  Recorder rec(ctx);
+  const TensorView wv = w.view(), bv = b.view();
+  ops::layer_norm(rec, x, &wv, &bv, 1e-6f, y);
+  ops::layer_norm(rec, x, nullptr, nullptr, 1e-5f, y2);
+  rec.run();
+  std::vector<float> want(rows * C);
+  ref::layer_norm(xh, wh, bh, rows, C, 1e-6f, want);
+  expect_close(y.to_host(), want, 2e-5, 1e-11, "affine eps=1e-6");
+  ref::layer_norm(xh, {}, {}, rows, C, 1e-5f, want);
+  expect_close(y2.to_host(), want, 2e-5, 1e-11, "plain eps=1e-5");
+  EXPECT_EQ(y.corrupted_guards() + y2.corrupted_guards(), 0u);
+}
+
+TEST_P(LayerNormT, InPlace) {
+  const auto [rows, C] = GetParam();
+  Context& ctx = context();
+  auto xh = random_floats(rows * C, test_seed());
+  GuardedTensor x(ctx, {rows, C}, &xh);
+  Recorder rec(ctx);
+  ops::layer_norm(rec, x, nullptr, nullptr, 1e-5f, x);
+  rec.run();
+  std::vector<float> want(rows * C);
+  ref::layer_norm(xh, {}, {}, rows, C, 1e-5f, want);
+  expect_close(x.to_host(), want, 2e-5, 1e-11, "in place");
+}
+
+INSTANTIATE_TEST_SUITE_P(Shapes, LayerNormT, kRowCases, row_name);
+
+class SoftmaxT : public ::testing::TestWithParam<RowCase> {};
+
+TEST_P(SoftmaxT, MatchesReference) {
+  const auto [rows, C] = GetParam();
+  Context& ctx = context();
+  // Large logits: without max-subtraction exp() would overflow.
+  auto xh = random_floats(rows * C, test_seed(), -60.f, 60.f);
+  GuardedTensor x(ctx, {rows, C}, &xh), y(ctx, {rows, C});
+  Recorder rec(ctx);
+  ops::softmax(rec, x, 1.5f, y);
+  rec.run();
+  std::vector<float> want(rows * C);
+  ref::softmax(xh, rows, C, 1.5f, want);
+  const auto got = y.to_host();
+  // Logits reach |90|: rounding x*scale to fp32 alone moves exp() by 90 * 2^-24 ~ 5e-6 relative.
+  expect_close(got, want, 2e-5, 1e-10, "softmax");
+  for (int64_t r = 0; r < rows; ++r) {
+    double s = 0;
+    for (int64_t c = 0; c < C; ++c) s += got[r * C + c];
+    EXPECT_NEAR(s, 1.0, 1e-5) << "row " << r;
+  }
+  EXPECT_EQ(y.corrupted_guards(), 0u);
+}
+
+INSTANTIATE_TEST_SUITE_P(Shapes, SoftmaxT, kRowCases, row_name);
+
+}  // namespace
+}  // namespace vge::test

@@ -1,0 +1,1 @@
+# tools: developer programs (random checkpoints, ...) land here with their issues.
