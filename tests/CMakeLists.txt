@@ -20,3 +20,7 @@ vge_add_test(test_runtime runtime/test_device_select.cpp runtime/test_memory.cpp
 vge_add_test(test_ops ops/test_elementwise.cpp ops/test_norm.cpp ops/test_gemm.cpp)
 target_link_libraries(test_ops PRIVATE vge_ops vge_ops_ref)
 target_link_libraries(test_runtime PRIVATE vge_ops)
+
+# --- evaluation issue tests ---
+# --- selection issue tests ---
+# --- model issue tests ---

@@ -8,5 +8,8 @@ namespace vge::cli {
 void add_info_command(CLI::App& app);
 void add_bench_command(CLI::App& app);
 void add_selfcheck_command(CLI::App& app);
+// --- evaluation issue ---
+// --- selection issue ---
+// --- model issue ---
 
 }  // namespace vge::cli

@@ -15,6 +15,9 @@ int main(int argc, char** argv) {
   vge::cli::add_info_command(app);
   vge::cli::add_bench_command(app);
   vge::cli::add_selfcheck_command(app);
+  // --- evaluation issue ---
+  // --- selection issue ---
+  // --- model issue ---
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

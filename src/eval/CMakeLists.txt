@@ -1,1 +1,1 @@
-# eval: placeholder until its issue lands.
+# eval: host-only metrics (Umeyama, ATE, RPE, AUC, Chamfer) and plots.

@@ -1,1 +1,11 @@
-# io: placeholder until its issue lands.
+# io: host-only readers and writers (images, frame sources, safetensors, datasets,
+# PLY / COLMAP / TUM / depth exports). No Vulkan here.
+add_library(vge_io STATIC
+  atomic_file.cpp
+  # --- datasets, trajectories and exports (evaluation issue) ---
+  # --- frame sources: folders, videos, lists (selection issue) ---
+  # --- safetensors and checkpoints (model issue) ---
+)
+target_include_directories(vge_io PUBLIC ${PROJECT_SOURCE_DIR}/src ${PROJECT_SOURCE_DIR}/include)
+target_link_libraries(vge_io PUBLIC Eigen3::Eigen nlohmann_json::nlohmann_json ${OpenCV_LIBS})
+target_include_directories(vge_io SYSTEM PUBLIC ${OpenCV_INCLUDE_DIRS})

@@ -1,1 +1,1 @@
-# model: placeholder until its issue lands.
+# model: VGGT, module by module as the official vggt/ package (config, weights, layers, heads).

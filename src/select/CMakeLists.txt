@@ -1,1 +1,1 @@
-# select: placeholder until its issue lands.
+# select: frame-subset selection (embeddings, uniform/random/k-means/k-center, online).

@@ -1,0 +1,43 @@
+#pragma once
+// Atomic output files: everything a user gets is written to "<path>.tmp-<pid>"
+// and renamed over <path> only when complete, so a crash or a full disk never
+// leaves a half-written file that looks finished. Existing files are replaced
+// only when the caller allows it.
+#include <cstddef>
+#include <filesystem>
+#include <stdexcept>
+#include <string>
+#include <string_view>
+
+namespace vge::io {
+
+class IoError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+class AtomicFile {
+ public:
+  // Throws IoError when `path` exists and !overwrite, or the temp file cannot be created.
+  explicit AtomicFile(std::filesystem::path path, bool overwrite = true);
+  ~AtomicFile();  // not committed: the temp file is removed
+  AtomicFile(const AtomicFile&) = delete;
+  AtomicFile& operator=(const AtomicFile&) = delete;
+
+  void write(const void* data, size_t bytes);
+  void write(std::string_view text) { write(text.data(), text.size()); }
+  // Flush, fsync, rename into place. Any failure throws IoError naming the file.
+  void commit();
+
+  const std::filesystem::path& path() const { return path_; }
+
+ private:
+  std::filesystem::path path_, tmp_;
+  int fd_ = -1;
+  bool committed_ = false;
+};
+
+// Whole-file convenience.
+void write_file_atomic(const std::filesystem::path& path, std::string_view contents, bool overwrite = true);
+
+}  // namespace vge::io
