@@ -5,15 +5,17 @@
 // only when the caller allows it.
 #include <cstddef>
 #include <filesystem>
-#include <stdexcept>
 #include <string>
 #include <string_view>
 
+#include "vggt_edge/error.h"
+
 namespace vge::io {
 
-class IoError : public std::runtime_error {
+// File-system failures (exists, cannot create, write/rename failed), path first.
+class IoError : public Error {
  public:
-  using std::runtime_error::runtime_error;
+  using Error::Error;
 };
 
 class AtomicFile {

@@ -8,13 +8,9 @@
 #include <stdexcept>
 #include <string>
 
-namespace vge {
+#include "vggt_edge/error.h"
 
-// Base class of every error the engine reports to a user.
-class Error : public std::runtime_error {
- public:
-  using std::runtime_error::runtime_error;
-};
+namespace vge {
 
 class VulkanError : public Error {
  public:
