@@ -2,6 +2,7 @@
 # PLY / COLMAP / TUM / depth exports). No Vulkan here.
 add_library(vge_io STATIC
   atomic_file.cpp
+  tum_list.cpp
   # --- datasets, trajectories and exports (evaluation issue) ---
   # --- frame sources: folders, videos, lists (selection issue) ---
   # --- safetensors and checkpoints (model issue) ---
