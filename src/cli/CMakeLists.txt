@@ -3,12 +3,14 @@ add_executable(vggt-edge
   main.cpp
   cmd_info.cpp
   cmd_bench.cpp
+  bench_attention.cpp
   cmd_selfcheck.cpp
   # --- evaluation issue ---
   # --- selection issue ---
   # --- model issue ---
 )
 target_include_directories(vggt-edge PRIVATE ${PROJECT_SOURCE_DIR}/src)
-target_link_libraries(vggt-edge PRIVATE vge_ops vge_ops_ref CLI11::CLI11 Eigen3::Eigen OpenMP::OpenMP_CXX)
+find_package(BLAS REQUIRED)  # OpenBLAS: the CPU reference of `bench gemm`
+target_link_libraries(vggt-edge PRIVATE vge_ops vge_ops_ref CLI11::CLI11 Eigen3::Eigen OpenMP::OpenMP_CXX ${BLAS_LIBRARIES})
 # The program lives at build/vggt-edge (the README's path), not build/src/cli/.
 set_target_properties(vggt-edge PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})

@@ -6,7 +6,14 @@
 #include <random>
 #include <vector>
 
+namespace CLI {
+class App;
+}
+
 namespace vge::cli {
+
+// `bench` sub-subcommands living in their own files (registered by cmd_bench.cpp).
+void add_bench_attention(CLI::App* bench);
 
 inline double median(std::vector<double> v) {
   if (v.empty()) return 0;

@@ -2,6 +2,7 @@
 // same run, of a CPU reference on all cores (Eigen), with their ratio. Speed is
 // measured here, never in unit tests.
 #include <Eigen/Core>
+#include <cblas.h>
 #include <cmath>
 #include <cstdio>
 #include <iostream>
@@ -69,6 +70,17 @@ void bench_gemm(const GemmArgs& a) {
   for (int i = 0; i < a.repeat; ++i) ref.push_back(time_s(ref_once));
   const double t_ref = median(ref);
 
+  // OpenBLAS sgemm (runtime-dispatched AVX2/FMA kernels): the CPU ceiling of LAVAPIPE_NOTES.
+  std::vector<float> yb(size_t(a.m * a.n));
+  auto blas_once = [&] {
+    cblas_sgemm(CblasRowMajor, CblasNoTrans, CblasTrans, int(a.m), int(a.n), int(a.k), 1.0f, xh.data(), int(a.k),
+                wh.data(), int(a.k), 0.0f, yb.data(), int(a.n));
+  };
+  blas_once();
+  std::vector<double> blas;
+  for (int i = 0; i < a.repeat; ++i) blas.push_back(time_s(blas_once));
+  const double t_blas = median(blas);
+
   // Agreement with the reference (a benchmark of a wrong kernel is worthless).
   auto yh = y.to_host(ctx);
   double max_err = 0, max_ref = 0;
@@ -93,6 +105,8 @@ void bench_gemm(const GemmArgs& a) {
       {"reference_ms", t_ref * 1e3},
       {"reference_gflops", ref_gflops},
       {"ratio", gflops / ref_gflops},
+      {"openblas_gflops", flops / t_blas * 1e-9},
+      {"ratio_openblas", gflops / (flops / t_blas * 1e-9)},
       {"max_rel_err", max_ref > 0 ? max_err / max_ref : max_err},
   };
   if (a.json) {
@@ -103,7 +117,9 @@ void bench_gemm(const GemmArgs& a) {
               (long long)a.k, a.bias ? " + b" : "", ctx.caps().name.c_str(), a.repeat);
   std::printf("  vulkan : %9.2f ms  %7.2f GFLOP/s  (GPU timestamps %.2f ms)\n", t_wall * 1e3, gflops, t_gpu * 1e3);
   std::printf("  eigen  : %9.2f ms  %7.2f GFLOP/s  (%d threads)\n", t_ref * 1e3, ref_gflops, threads);
-  std::printf("  ratio  : %.3f of Eigen   max rel err %.2e\n", gflops / ref_gflops, out["max_rel_err"].get<double>());
+  std::printf("  openblas:%9.2f ms  %7.2f GFLOP/s  (sgemm, no bias)\n", t_blas * 1e3, flops / t_blas * 1e-9);
+  std::printf("  ratio  : %.3f of Eigen, %.3f of OpenBLAS   max rel err %.2e\n", gflops / ref_gflops,
+              out["ratio_openblas"].get<double>(), out["max_rel_err"].get<double>());
 }
 
 }  // namespace
@@ -120,6 +136,7 @@ void add_bench_command(CLI::App& app) {
   gemm->add_flag("!--no-bias", g->bias, "leave out the bias");
   gemm->add_flag("--json", g->json, "machine-readable output");
   gemm->callback([g] { bench_gemm(*g); });
+  add_bench_attention(bench);
 }
 
 }  // namespace vge::cli

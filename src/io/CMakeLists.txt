@@ -4,8 +4,21 @@ add_library(vge_io STATIC
   atomic_file.cpp
   tum_list.cpp
   # --- datasets, trajectories and exports (evaluation issue) ---
+  pose_conventions.cpp
+  dataset_text_lines.cpp
+  trajectory.cpp
+  trajectory_association.cpp
+  dataset.cpp
+  colmap_read.cpp
+  colmap_write.cpp
+  ply_write.cpp
+  ply_read.cpp
+  depth_export_png.cpp
+  depth_export_pfm.cpp
   # --- frame sources: folders, videos, lists (selection issue) ---
   # --- safetensors and checkpoints (model issue) ---
+  safetensors.cpp
+  safetensors_writer.cpp
 )
 target_include_directories(vge_io PUBLIC ${PROJECT_SOURCE_DIR}/src ${PROJECT_SOURCE_DIR}/include)
 target_link_libraries(vge_io PUBLIC Eigen3::Eigen nlohmann_json::nlohmann_json ${OpenCV_LIBS})

@@ -3,7 +3,9 @@
 add_library(vge_ops STATIC
   elementwise.cpp
   norm.cpp
-  gemm.cpp)
+  gemm.cpp
+  kcenter.cpp
+  attention.cpp)
 target_link_libraries(vge_ops PUBLIC vge_runtime)
 
 # Plain CPU references of every op (tests, selfcheck, benchmarks).

@@ -10,6 +10,16 @@ namespace vge {
 namespace {
 constexpr uint32_t kSetsPerPool = 512;
 constexpr uint32_t kQueriesPerPool = 2048;  // two per dispatch
+
+uint64_t texel_bytes(VkFormat f) {
+  switch (f) {
+    case VK_FORMAT_R32G32B32A32_SFLOAT: case VK_FORMAT_R32G32B32A32_UINT: case VK_FORMAT_R32G32B32A32_SINT: return 16;
+    case VK_FORMAT_R16G16B16A16_SFLOAT: case VK_FORMAT_R32G32_SFLOAT: case VK_FORMAT_R32G32_UINT: return 8;
+    case VK_FORMAT_R8_UINT: case VK_FORMAT_R8_SINT: return 1;
+    case VK_FORMAT_R16_SFLOAT: case VK_FORMAT_R8G8_UINT: return 2;
+    default: return 4;  // R32_*, R8G8B8A8_*, R16G16_*
+  }
+}
 }  // namespace
 
 Recorder::Recorder(Context& ctx, bool timestamps) : ctx_(ctx) {
@@ -93,10 +103,16 @@ void Recorder::dispatch_raw(const Kernel& k, std::initializer_list<Binding> bind
   std::vector<VkWriteDescriptorSet> writes(bindings.size());
   uint32_t i = 0;
   for (const Binding& b : bindings) {
-    if (b.span.size > caps.max_storage_buffer_range)
+    const bool storage = k.spec.bindings[i] == BindingKind::Storage;
+    if (storage && b.span.size > caps.max_storage_buffer_range)
       throw Error("kernel " + k.spec.shader + ": binding " + std::to_string(i) + " of " +
                   format_bytes(b.span.size) + " exceeds maxStorageBufferRange (" +
                   format_bytes(caps.max_storage_buffer_range) + "); the op must split it");
+    // Texel buffers are limited in elements, not bytes: how big reads reach past 128 MiB.
+    if (!storage && b.span.size / texel_bytes(b.texel_format) > caps.max_texel_buffer_elements)
+      throw Error("kernel " + k.spec.shader + ": texel binding " + std::to_string(i) + " of " +
+                  format_bytes(b.span.size) + " exceeds maxTexelBufferElements (" +
+                  std::to_string(caps.max_texel_buffer_elements) + ")");
     auto& w = writes[i];
     w.sType = VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET;
     w.dstSet = set;

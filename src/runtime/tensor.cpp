@@ -5,41 +5,6 @@
 
 namespace vge {
 
-size_t dtype_size(DType t) {
-  switch (t) {
-    case DType::F32: case DType::I32: return 4;
-    case DType::F16: case DType::BF16: return 2;
-    case DType::I8: case DType::U8: return 1;
-    case DType::I64: return 8;
-  }
-  return 0;
-}
-
-const char* dtype_name(DType t) {
-  switch (t) {
-    case DType::F32: return "F32";
-    case DType::F16: return "F16";
-    case DType::BF16: return "BF16";
-    case DType::I8: return "I8";
-    case DType::U8: return "U8";
-    case DType::I32: return "I32";
-    case DType::I64: return "I64";
-  }
-  return "?";
-}
-
-int64_t numel(const Shape& s) {
-  int64_t n = 1;
-  for (auto d : s) n *= d;
-  return n;
-}
-
-std::string shape_string(const Shape& s) {
-  std::string r = "[";
-  for (size_t i = 0; i < s.size(); ++i) r += (i ? ", " : "") + std::to_string(s[i]);
-  return r + "]";
-}
-
 TensorView TensorView::rows(int64_t first, int64_t count) const {
   if (shape.empty() || first < 0 || count < 0 || first + count > shape[0])
     throw Error("rows [" + std::to_string(first) + ", +" + std::to_string(count) + ") of a tensor " +

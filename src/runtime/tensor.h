@@ -7,20 +7,12 @@
 #include <string>
 #include <vector>
 
+#include "runtime/dtype.h"  // DType, Shape, numel, shape_string
 #include "runtime/memory.h"
 
 namespace vge {
 
 class Context;
-
-enum class DType : uint8_t { F32, F16, BF16, I8, U8, I32, I64 };
-
-size_t dtype_size(DType t);
-const char* dtype_name(DType t);
-
-using Shape = std::vector<int64_t>;
-int64_t numel(const Shape& s);
-std::string shape_string(const Shape& s);
 
 struct TensorView {
   BufferSpan span;

@@ -23,4 +23,10 @@ void layer_norm(std::span<const float> x, std::span<const float> weight, std::sp
 // softmax(x * scale) per row, in double.
 void softmax(std::span<const float> x, int64_t rows, int64_t C, float scale, std::span<float> y);
 
+// Multi-head attention on the fused QKV layout: qkv [B, N, 3C] (C = H*d; q, k, v
+// at column offsets 0, C, 2C; head h at h*d), o [B, N, C]:
+// softmax(q·kᵀ·scale)·v per (b, h), materialised in double.
+void attention_qkv(std::span<const float> qkv, int64_t B, int64_t N, int64_t H, int64_t d, float scale,
+                   std::span<float> o);
+
 }  // namespace vge::ref

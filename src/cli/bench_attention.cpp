@@ -1,0 +1,120 @@
+// `vggt-edge bench attention`: the fused flash-style kernel vs a materialised
+// softmax(QKᵀ)V with Eigen on all cores, on VGGT's shapes (1374 tokens per 518²
+// frame; global attention over S frames = one batch of S*1374 tokens).
+#include <Eigen/Core>
+#include <cmath>
+#include <cstdio>
+#include <iostream>
+#include <memory>
+#include <nlohmann/json.hpp>
+#include <thread>
+
+#include "cli/bench_util.h"
+#include "cli/commands.h"
+#include "ops/attention.h"
+#include "runtime/context.h"
+
+namespace vge::cli {
+
+namespace {
+
+using RowMajor = Eigen::Matrix<float, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
+
+struct AttnArgs {
+  int64_t tokens = 1374, heads = 16, dim = 64, batches = 1;
+  int repeat = 3;
+  bool json = false;
+};
+
+void bench_attention(const AttnArgs& a) {
+  const int threads = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  Eigen::setNbThreads(threads);
+  const int64_t C = a.heads * a.dim, N = a.tokens, B = a.batches;
+  auto qkv = random_floats(size_t(B * N * 3 * C), 7);
+  Context ctx;
+  Tensor t = Tensor::from_host(ctx, {B, N, 3 * C}, qkv.data(), "qkv");
+  Tensor o(ctx, {B, N, C}, DType::F32, "o");
+  Recorder rec(ctx);
+  auto once = [&] {
+    ops::attention_qkv(rec, t, a.heads, o);
+    rec.run();
+  };
+  once();
+  std::vector<double> wall, gpu;
+  for (int i = 0; i < a.repeat; ++i) {
+    wall.push_back(time_s(once));
+    double us = 0;
+    for (auto& r : rec.records()) us += r.gpu_us;
+    gpu.push_back(us * 1e-6);
+  }
+  const double flops = 4.0 * B * a.heads * double(N) * N * a.dim;
+  const double t_wall = median(wall), t_gpu = median(gpu);
+
+  // Eigen reference: per (batch, head) S = Q·Kᵀ·scale (N×N materialised), row softmax, S·V.
+  const float scale = 1.0f / std::sqrt(float(a.dim));
+  RowMajor Q(N, a.dim), K(N, a.dim), V(N, a.dim), S(N, N), O(N, a.dim);
+  auto ref_once = [&] {
+    for (int64_t b = 0; b < B; ++b)
+      for (int64_t h = 0; h < a.heads; ++h) {
+        for (int64_t n = 0; n < N; ++n) {
+          const float* row = qkv.data() + (b * N + n) * 3 * C + h * a.dim;
+          Q.row(n) = Eigen::Map<const Eigen::RowVectorXf>(row, a.dim);
+          K.row(n) = Eigen::Map<const Eigen::RowVectorXf>(row + C, a.dim);
+          V.row(n) = Eigen::Map<const Eigen::RowVectorXf>(row + 2 * C, a.dim);
+        }
+        S.noalias() = (Q * scale) * K.transpose();
+        S = (S.colwise() - S.rowwise().maxCoeff()).array().exp();
+        S.array().colwise() /= S.rowwise().sum().array();
+        O.noalias() = S * V;
+      }
+  };
+  ref_once();
+  std::vector<double> ref;
+  for (int i = 0; i < a.repeat; ++i) ref.push_back(time_s(ref_once));
+  const double t_ref = median(ref);
+
+  // Check the last (batch, head) the reference computed against the kernel.
+  auto oh = o.to_host(ctx);
+  double max_err = 0, max_ref = 0;
+  for (int64_t n = 0; n < N; ++n)
+    for (int64_t e = 0; e < a.dim; ++e) {
+      const float got = oh[((B - 1) * N + n) * C + (a.heads - 1) * a.dim + e];
+      max_err = std::max(max_err, double(std::fabs(got - O(n, e))));
+      max_ref = std::max(max_ref, double(std::fabs(O(n, e))));
+    }
+  const double gflops = flops / t_wall * 1e-9, ref_gflops = flops / t_ref * 1e-9;
+  // Memory: the kernel's working set is O(N·d); the reference holds N×N scores.
+  const double kernel_bytes = 4.0 * B * N * 4 * C, ref_scores_bytes = 4.0 * N * N;
+  nlohmann::json out{{"op", "attention"}, {"batches", B}, {"tokens", N}, {"heads", a.heads}, {"head_dim", a.dim},
+                     {"device", ctx.caps().name}, {"ms", t_wall * 1e3}, {"gflops", gflops},
+                     {"gpu_ms", t_gpu * 1e3}, {"gb_per_s", kernel_bytes / t_wall * 1e-9},
+                     {"reference", "eigen-materialised"}, {"reference_threads", threads},
+                     {"reference_ms", t_ref * 1e3}, {"reference_gflops", ref_gflops}, {"ratio", gflops / ref_gflops},
+                     {"reference_score_bytes", ref_scores_bytes}, {"max_rel_err", max_ref > 0 ? max_err / max_ref : max_err}};
+  if (a.json) {
+    std::cout << out.dump(2) << "\n";
+    return;
+  }
+  std::printf("attention %lld batch x %lld heads x %lld tokens x d%lld on %s, median of %d\n", (long long)B,
+              (long long)a.heads, (long long)N, (long long)a.dim, ctx.caps().name.c_str(), a.repeat);
+  std::printf("  vulkan : %9.2f ms  %7.2f GFLOP/s  (GPU timestamps %.2f ms), O(N·d) memory\n", t_wall * 1e3, gflops, t_gpu * 1e3);
+  std::printf("  eigen  : %9.2f ms  %7.2f GFLOP/s  (%d threads, %s of scores per head)\n", t_ref * 1e3, ref_gflops,
+              threads, format_bytes(uint64_t(ref_scores_bytes)).c_str());
+  std::printf("  ratio  : %.3f of Eigen   max rel err %.2e\n", gflops / ref_gflops, out["max_rel_err"].get<double>());
+}
+
+}  // namespace
+
+void add_bench_attention(CLI::App* bench) {
+  auto a = std::make_shared<AttnArgs>();
+  auto* cmd = bench->add_subcommand("attention", "fused softmax(QKᵀ)V vs materialised Eigen");
+  cmd->add_option("--tokens", a->tokens, "tokens per batch (1374 = one 518x518 frame; S*1374 = global)")->check(CLI::PositiveNumber);
+  cmd->add_option("--heads", a->heads, "heads")->check(CLI::PositiveNumber);
+  cmd->add_option("--dim", a->dim, "head dim (multiple of 4)")->check(CLI::PositiveNumber);
+  cmd->add_option("--batches", a->batches, "batches (frames for frame attention)")->check(CLI::PositiveNumber);
+  cmd->add_option("--repeat", a->repeat, "timed repetitions")->check(CLI::PositiveNumber);
+  cmd->add_flag("--json", a->json, "machine-readable output");
+  cmd->callback([a] { bench_attention(*a); });
+}
+
+}  // namespace vge::cli

@@ -1,0 +1,115 @@
+#include "ops/attention.h"
+
+#include <cmath>
+#include <cstdlib>
+
+#include "ops/common.h"
+
+namespace vge::ops {
+
+namespace {
+// Queries per workgroup: the register budget on llvmpipe (see bench attention);
+// VGGT_EDGE_ATTN_ROWS overrides it for experiments.
+uint32_t queries_per_group() {
+  static const uint32_t r = [] {
+    const char* env = std::getenv("VGGT_EDGE_ATTN_ROWS");
+    const int v = env ? std::atoi(env) : 0;
+    return v >= 1 && v <= 16 ? uint32_t(v) : 4u;  // 4: 19.7 GFLOP/s vs 17.1 (2), 16.0 (8) at 1374 tokens
+  }();
+  return r;
+}
+
+void check_rows(const HeadRows& r, const AttentionShape& s, int64_t tokens, const char* name, bool texel) {
+  require_f32(r.data, "attention", name);
+  const int64_t last = r.base + (s.batches - 1) * r.bstride + (tokens - 1) * r.tstride + s.heads * s.head_dim;
+  require(last <= r.data.numel(), "attention",
+          std::string(name) + " rows reach float " + std::to_string(last) + " of a buffer of " +
+              std::to_string(r.data.numel()));
+  if (texel)
+    require(r.base % 4 == 0 && r.tstride % 4 == 0 && r.bstride % 4 == 0, "attention",
+            std::string(name) + " offsets and strides must be multiples of 4 floats (vec4 texels)");
+  require(last < (int64_t(1) << 32), "attention", std::string(name) + ": indices beyond 32 bits");
+}
+}  // namespace
+
+void attention(Recorder& rec, const AttentionShape& s, const HeadRows& q, const HeadRows& k,
+               const HeadRows& v, const HeadRows& o, float scale) {
+  require(s.head_dim > 0 && s.head_dim % 4 == 0 && s.head_dim <= 256, "attention",
+          "head_dim must be a multiple of 4 up to 256, got " + std::to_string(s.head_dim));
+  if (s.batches == 0 || s.nq == 0 || s.heads == 0) return;
+  require(s.nk > 0, "attention", "no keys");
+  check_rows(q, s, s.nq, "q", true);
+  check_rows(k, s, s.nk, "k", true);
+  check_rows(v, s, s.nk, "v", true);
+  check_rows(o, s, s.nq, "o", false);
+
+  Context& ctx = rec.ctx();
+  require(ctx.caps().subgroup_shuffle, "attention", "the device lacks subgroup shuffles");
+  const uint32_t S = subgroup_width(ctx);
+  const Kernel& kern = ctx.kernel({"attention",
+                                   {BindingKind::UniformTexel, BindingKind::UniformTexel, BindingKind::UniformTexel, BindingKind::Storage},
+                                   sizeof(AttentionPush),
+                                   {S, queries_per_group(), uint32_t(s.head_dim)},
+                                   S});
+  const VkFormat f = VK_FORMAT_R32G32B32A32_SFLOAT;
+  // The output binding is split (by batches, then by query rows) to stay within
+  // maxStorageBufferRange; the inputs are texel buffers and need no split.
+  const uint64_t range_floats = ctx.caps().max_storage_buffer_range / 4;
+  const int64_t flops_per_query = 4 * s.nk * s.head_dim * s.heads;
+  const std::string shape = std::to_string(s.batches) + "x" + std::to_string(s.heads) + "x" +
+                            std::to_string(s.nq) + "x" + std::to_string(s.nk) + "x" + std::to_string(s.head_dim);
+  int64_t b_step = s.batches, t_step = s.nq;
+  auto o_floats = [&](int64_t nb, int64_t nt) { return (nb - 1) * o.bstride + (nt - 1) * o.tstride + s.heads * s.head_dim; };
+  while (b_step > 1 && uint64_t(o_floats(b_step, s.nq)) > range_floats) b_step = (b_step + 1) / 2;
+  if (b_step == 1)
+    while (t_step > int64_t(queries_per_group()) && uint64_t(o_floats(1, t_step)) > range_floats) t_step = (t_step + 1) / 2;
+  for (int64_t b0 = 0; b0 < s.batches; b0 += b_step) {
+    const int64_t nb = std::min(b_step, s.batches - b0);
+    for (int64_t t0 = 0; t0 < s.nq; t0 += t_step) {
+      const int64_t nt = std::min(t_step, s.nq - t0);
+      // O's binding starts at the chunk's first element (4-byte aligned is not enough:
+      // storage offsets must meet minStorageBufferOffsetAlignment), so bind from an
+      // aligned float index below it and pass the remainder as o_base.
+      const int64_t first = o.base + b0 * o.bstride + t0 * o.tstride;
+      const int64_t align = int64_t(ctx.caps().min_storage_buffer_offset_alignment / 4);
+      const int64_t bind_at = first - first % std::max<int64_t>(align, 1);
+      const int64_t bind_len = std::min<int64_t>(o.data.numel() - bind_at, first - bind_at + o_floats(nb, nt));
+      AttentionPush p{};
+      p.nq = uint32_t(nt);
+      p.nk = uint32_t(s.nk);
+      p.q_base = uint32_t(q.base + b0 * q.bstride + t0 * q.tstride);
+      p.q_tstride = uint32_t(q.tstride);
+      p.q_bstride = uint32_t(q.bstride);
+      p.k_base = uint32_t(k.base + b0 * k.bstride);
+      p.k_tstride = uint32_t(k.tstride);
+      p.k_bstride = uint32_t(k.bstride);
+      p.v_base = uint32_t(v.base + b0 * v.bstride);
+      p.v_tstride = uint32_t(v.tstride);
+      p.v_bstride = uint32_t(v.bstride);
+      p.o_base = uint32_t(first - bind_at);
+      p.o_tstride = uint32_t(o.tstride);
+      p.o_bstride = uint32_t(o.bstride);
+      p.scale = scale;
+      const BufferSpan os = o.data.span.sub(uint64_t(bind_at) * 4, uint64_t(bind_len) * 4);
+      rec.dispatch(kern, {Binding(q.data.span, f), Binding(k.data.span, f), Binding(v.data.span, f), os}, p,
+                   {ceil_div(nt, queries_per_group()), uint32_t(s.heads), uint32_t(nb)},
+                   {"attention", shape, double(flops_per_query) * nt * nb,
+                    4.0 * nb * (2.0 * nt + 2.0 * s.nk) * s.heads * s.head_dim});
+    }
+  }
+}
+
+void attention_qkv(Recorder& rec, const TensorView& qkv, int64_t heads, const TensorView& o) {
+  require(qkv.shape.size() == 3 && qkv.shape[2] % 3 == 0, "attention_qkv",
+          "qkv must be [B, N, 3C], got " + shape_string(qkv.shape));
+  const int64_t B = qkv.shape[0], N = qkv.shape[1], C = qkv.shape[2] / 3;
+  require(heads > 0 && C % heads == 0, "attention_qkv", "C=" + std::to_string(C) + " not divisible by heads");
+  require(o.shape == Shape({B, N, C}), "attention_qkv",
+          "o must be " + shape_string({B, N, C}) + ", got " + shape_string(o.shape));
+  const int64_t d = C / heads;
+  AttentionShape s{B, N, N, heads, d};
+  const HeadRows q{qkv, 0, 3 * C, N * 3 * C}, k{qkv, C, 3 * C, N * 3 * C}, v{qkv, 2 * C, 3 * C, N * 3 * C};
+  attention(rec, s, q, k, v, HeadRows{o, 0, C, N * C}, 1.0f / std::sqrt(float(d)));
+}
+
+}  // namespace vge::ops

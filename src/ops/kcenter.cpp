@@ -1,0 +1,86 @@
+#include "ops/kcenter.h"
+
+#include <cmath>
+#include <cstring>
+
+#include "ops/common.h"
+
+namespace vge::ops {
+
+namespace {
+
+// Texels of a row for the chosen variant: vec4 texels need D % 4 == 0.
+bool use_vec4(int64_t d) { return d % 4 == 0; }
+
+uint64_t texels(int64_t n, int64_t d) { return uint64_t(n) * uint64_t(use_vec4(d) ? d / 4 : d); }
+
+}  // namespace
+
+KCenterGeometry kcenter_geometry(const Context& ctx, int64_t n) {
+  KCenterGeometry g;
+  g.rows = std::min<uint32_t>(4, subgroup_width(ctx));
+  // At least two blocks per workgroup (fewer dispatch-level partials), and no more than
+  // kMaxGroups workgroups so the per-step re-reduction of partials stays negligible.
+  const uint64_t per_group = std::max<uint64_t>(2 * g.rows, (uint64_t(n) + g.kMaxGroups - 1) / g.kMaxGroups);
+  g.rows_per_group = static_cast<uint32_t>((per_group + g.rows - 1) / g.rows * g.rows);
+  g.groups = std::max<uint32_t>(1, ceil_div(uint64_t(n), g.rows_per_group));
+  return g;
+}
+
+KCenterBuffers::KCenterBuffers(Context& ctx, int64_t n, int64_t k)
+    : min_dist(ctx, {std::max<int64_t>(n, 1)}, DType::F32, "kcenter min_dist"),
+      partial(ctx, {int64_t(2) * kcenter_geometry(ctx, n).groups * 2}, DType::I32, "kcenter partials"),
+      result(ctx, {std::max<int64_t>(k, 0) + 1}, DType::I32, "kcenter result") {}
+
+bool kcenter_fits(const Context& ctx, int64_t n, int64_t d) {
+  const auto& caps = ctx.caps();
+  return uint64_t(n) * uint64_t(d) * 4 <= caps.max_storage_buffer_range &&
+         texels(n, d) <= caps.max_texel_buffer_elements && uint64_t(n) < UINT32_MAX;
+}
+
+void record_farthest_first(Recorder& rec, const TensorView& x, int64_t first, int64_t k, KCenterBuffers& out) {
+  require_f32(x, "kcenter", "x");
+  require(x.shape.size() == 2, "kcenter", "x must be [N, D], got " + shape_string(x.shape));
+  const int64_t N = x.shape[0], D = x.shape[1];
+  require(N >= 1 && D >= 1, "kcenter", "x must be non-empty, got " + shape_string(x.shape));
+  require(k >= 1 && k <= N, "kcenter", "k = " + std::to_string(k) + " must be in [1, N = " + std::to_string(N) + "]");
+  require(first >= 0 && first < N, "kcenter", "first centre " + std::to_string(first) + " is not a row of x");
+  Context& ctx = rec.ctx();
+  require(kcenter_fits(ctx, N, D), "kcenter", "x " + shape_string(x.shape) + " is larger than one texel binding");
+  const KCenterGeometry g = kcenter_geometry(ctx, N);
+  require(out.min_dist.numel() == N && out.result.numel() == k + 1 && out.partial.numel() == int64_t(4) * g.groups,
+          "kcenter", "buffers were sized for another N or k");
+
+  const bool vec4 = use_vec4(D);
+  const uint32_t S = subgroup_width(ctx);
+  const Kernel& kern = ctx.kernel({vec4 ? "kcenter_distance_f32_vec4" : "kcenter_distance_f32",
+                                   {BindingKind::UniformTexel, BindingKind::Storage, BindingKind::Storage, BindingKind::Storage},
+                                   sizeof(KCenterPush),
+                                   {S, g.rows},
+                                   S});
+  const Binding xb(x.span, vec4 ? VK_FORMAT_R32G32B32A32_SFLOAT : VK_FORMAT_R32_SFLOAT);
+  KCenterPush push{uint32_t(N), uint32_t(vec4 ? D / 4 : D), g.groups, g.rows_per_group, 0, uint32_t(k), uint32_t(first)};
+  const std::string shape = std::to_string(N) + "x" + std::to_string(D);
+  for (int64_t t = 0; t <= k; ++t) {
+    push.t = uint32_t(t);
+    const bool final_step = t == k;
+    rec.dispatch(kern, {xb, out.min_dist.view().span, out.partial.view().span, out.result.view().span}, push,
+                 {final_step ? 1u : g.groups},
+                 {final_step ? "kcenter_radius" : "kcenter_step", shape, final_step ? 0.0 : 3.0 * double(N) * D,
+                  final_step ? 8.0 * g.groups : 4.0 * double(N) * D + 8.0 * N});
+  }
+}
+
+FarthestFirstGpu read_farthest_first(Context& ctx, const KCenterBuffers& out, int64_t k) {
+  FarthestFirstGpu r;
+  std::vector<uint32_t> res(size_t(k) + 1);
+  ctx.download(out.result.view().span, res.data(), res.size() * 4);
+  r.order.assign(res.begin(), res.begin() + k);
+  float radius2;
+  std::memcpy(&radius2, &res[size_t(k)], 4);
+  r.radius = std::sqrt(double(radius2));
+  r.min_dist = out.min_dist.to_host(ctx);
+  return r;
+}
+
+}  // namespace vge::ops

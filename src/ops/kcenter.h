@@ -1,0 +1,58 @@
+#pragma once
+// Metric k-center farthest-first traversal on the GPU (shaders/kcenter_distance.comp):
+// the squared distance of every embedding to each new centre, the running minimum and
+// its argmax, all k steps recorded into one submission.
+#include <cstdint>
+#include <vector>
+
+#include "runtime/recorder.h"
+#include "runtime/tensor.h"
+
+namespace vge::ops {
+
+struct KCenterPush {
+  uint32_t N;               // embeddings
+  uint32_t chunks;          // texels per row: D/4 (vec4 variant) or D
+  uint32_t groups;          // workgroups of a distance step (= partials per half)
+  uint32_t rows_per_group;  // contiguous rows per workgroup, a multiple of ROWS
+  uint32_t t;               // step 0..k; step k only reduces the covering radius
+  uint32_t k;               // centres to choose
+  uint32_t first;           // c_0
+};
+static_assert(sizeof(KCenterPush) <= 128);
+
+// Work split for N rows on this device (also sizes the partials scratch).
+struct KCenterGeometry {
+  uint32_t rows = 4;            // spec constant ROWS: rows per register block (<= subgroup size)
+  uint32_t rows_per_group = 0;  // multiple of rows
+  uint32_t groups = 0;          // ceil(N / rows_per_group) <= kMaxGroups
+  static constexpr uint32_t kMaxGroups = 256;  // each step re-reduces all partials: keep it small
+};
+KCenterGeometry kcenter_geometry(const Context& ctx, int64_t n);
+
+// Scratch and outputs of one traversal, sized for N rows and k centres.
+struct KCenterBuffers {
+  Tensor min_dist;  // [N] F32: min_j ||x_i - c_j||², -1 for chosen rows
+  Tensor partial;   // [2 * groups * 2] I32: (max bits, argmax) per workgroup, double-buffered
+  Tensor result;    // [k + 1] I32: c_0..c_{k-1}, then the covering radius² (float bits)
+  KCenterBuffers(Context& ctx, int64_t n, int64_t k);
+};
+
+// Records the k + 1 dispatches of a farthest-first traversal of x [N, D] starting at row
+// `first` (0 <= first < N, 1 <= k <= N). Nothing runs until rec.run().
+void record_farthest_first(Recorder& rec, const TensorView& x, int64_t first, int64_t k, KCenterBuffers& out);
+
+struct FarthestFirstGpu {
+  std::vector<int64_t> order;   // centres in the order chosen (order[0] = first)
+  double radius = 0;            // covering radius max_i min_j ||x_i - c_j|| (not squared)
+  std::vector<float> min_dist;  // [N] squared distance to the nearest centre, -1 for centres
+  double gpu_ms = -1;           // first to last timestamp of the submission
+};
+// Reads back the results of a run recorded by record_farthest_first.
+FarthestFirstGpu read_farthest_first(Context& ctx, const KCenterBuffers& out, int64_t k);
+
+// Largest N*D the kernel binds at once (the texel-buffer and storage-range limits); callers
+// with more data use the CPU traversal.
+bool kcenter_fits(const Context& ctx, int64_t n, int64_t d);
+
+}  // namespace vge::ops

@@ -1,0 +1,49 @@
+#pragma once
+// One entry point for every strategy: validates k against the frames, runs the
+// strategy and reports its objective next to a common yardstick (the covering radius
+// of the chosen frames over all frames), so strategies can be compared.
+//
+// k rules (documented in `vggt-edge select --help`): k <= 0 and n = 0 are errors;
+// k > n is clamped to n with a warning (the caller asked for "up to k": all frames).
+#include <cstdint>
+#include <nlohmann/json.hpp>
+#include <string>
+#include <vector>
+
+#include "select/embeddings.h"
+#include "select/kcenter.h"
+
+namespace vge {
+class Context;
+}
+
+namespace vge::select {
+
+enum class Strategy { Uniform, Random, KMeans, KCenter, OnlineKCenter };
+Strategy parse_strategy(const std::string& s);  // throws vge::Error naming the choices
+const char* strategy_name(Strategy s);
+
+struct SelectOptions {
+  Strategy strategy = Strategy::KCenter;
+  int64_t k = 0;
+  uint64_t seed = 0;                        // random, kmeans, kcenter --first random
+  FirstCentre first = FirstCentre::Frame0;  // kcenter
+  int max_iters = 100;                      // kmeans
+};
+
+struct SelectionResult {
+  Strategy strategy = Strategy::KCenter;
+  int64_t k_requested = 0;
+  int64_t k = 0;                      // after clamping to n
+  std::vector<int64_t> indices;       // ascending, k distinct frames
+  double covering_radius = 0;         // max_i min_{c chosen} ||x_i - x_c||
+  std::string objective_name;         // "inertia", "covering_radius", ...
+  double objective = 0;
+  nlohmann::json details;             // strategy-specific figures (iterations, bounds, backend, ...)
+  std::vector<std::string> warnings;  // also printed by the CLI
+};
+
+// ctx: the GPU for k-center distances (null: CPU).
+SelectionResult select_frames(const Embeddings& e, const SelectOptions& options, Context* ctx);
+
+}  // namespace vge::select
