@@ -2,11 +2,11 @@
 // Elementwise ops over a flat fp32 tensor:  y[i] = op(a[i], b[i % b_len]).
 // Reproduces: torch.add / torch.mul (b broadcast over leading dims when
 // b_len < n, e.g. a bias or a LayerScale gamma), x * alpha, nn.GELU() (erf),
-// nn.ReLU, torch.exp, torch.sigmoid.
+// nn.ReLU, torch.exp, torch.sigmoid, nn.SiLU.
 //
 // Bindings:   0 a [n] fp32 (read)   1 b [b_len] fp32 (read; ignored by unary ops)   2 y [n] fp32 (write; may alias a)
 // Push:       ElementwisePush { uint n; uint b_len; float alpha; }
-// Spec:       0 local_size_x, 1 OP (0 add, 1 mul, 2 scale, 3 gelu, 4 relu, 5 exp, 6 sigmoid)
+// Spec:       0 local_size_x, 1 OP (0 add, 1 mul, 2 scale, 3 gelu, 4 relu, 5 exp, 6 sigmoid, 7 silu)
 // Dispatch:   x = min(ceil(n / local_size_x), maxComputeWorkGroupCount.x); grid-stride loop.
 #extension GL_GOOGLE_include_directive : require
 #include "common/activations.glsl"
@@ -35,7 +35,8 @@ void main() {
     else if (OP == 3) r = vge_gelu(x);
     else if (OP == 4) r = max(x, 0.0);
     else if (OP == 5) r = exp(x);
-    else r = vge_sigmoid(x);
+    else if (OP == 6) r = vge_sigmoid(x);
+    else r = x * vge_sigmoid(x);
     y[i] = r;
   }
 }

@@ -5,7 +5,10 @@ add_library(vge_ops STATIC
   norm.cpp
   gemm.cpp
   kcenter.cpp
-  attention.cpp)
+  attention.cpp
+  attention_prep.cpp
+  tokens.cpp
+  adaln.cpp)
 target_link_libraries(vge_ops PUBLIC vge_runtime)
 
 # Plain CPU references of every op (tests, selfcheck, benchmarks).

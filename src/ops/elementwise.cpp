@@ -17,6 +17,7 @@ const char* op_name(Elementwise op) {
     case Elementwise::Relu: return "relu";
     case Elementwise::Exp: return "exp";
     case Elementwise::Sigmoid: return "sigmoid";
+    case Elementwise::Silu: return "silu";
   }
   return "elementwise";
 }

@@ -5,7 +5,7 @@
 
 namespace vge::ops {
 
-enum class Elementwise : uint32_t { Add = 0, Mul = 1, Scale = 2, Gelu = 3, Relu = 4, Exp = 5, Sigmoid = 6 };
+enum class Elementwise : uint32_t { Add = 0, Mul = 1, Scale = 2, Gelu = 3, Relu = 4, Exp = 5, Sigmoid = 6, Silu = 7 };
 
 struct ElementwisePush {
   uint32_t n;
@@ -19,7 +19,7 @@ void add(Recorder& rec, const TensorView& a, const TensorView& b, const TensorVi
 void mul(Recorder& rec, const TensorView& a, const TensorView& b, const TensorView& y);
 // y = a * alpha
 void scale(Recorder& rec, const TensorView& a, float alpha, const TensorView& y);
-// y = act(a) for Gelu (erf), Relu, Exp, Sigmoid.
+// y = act(a) for Gelu (erf), Relu, Exp, Sigmoid, Silu.
 void unary(Recorder& rec, Elementwise op, const TensorView& a, const TensorView& y);
 
 }  // namespace vge::ops

@@ -75,4 +75,74 @@ void attention_qkv(std::span<const float> qkv, int64_t B, int64_t N, int64_t H, 
       }
 }
 
+void qk_norm_rope(std::vector<float>& qkv, int64_t tokens, int64_t heads, int64_t d, std::span<const float> q_norm,
+                  std::span<const float> k_norm, float eps, bool rope, float base, int64_t P, int64_t patch_start,
+                  int64_t grid_w) {
+  const int64_t C = heads * d, half = d / 2;
+  std::vector<double> v(d), out(d);
+  for (int64_t t = 0; t < tokens; ++t)
+    for (int64_t which = 0; which < 2; ++which)
+      for (int64_t h = 0; h < heads; ++h) {
+        float* x = qkv.data() + t * 3 * C + which * C + h * d;
+        for (int64_t i = 0; i < d; ++i) v[i] = x[i];
+        auto norm = which == 0 ? q_norm : k_norm;
+        if (!norm.empty()) {
+          double mean = 0, var = 0;
+          for (double e : v) mean += e;
+          mean /= double(d);
+          for (double e : v) var += (e - mean) * (e - mean);
+          const double rstd = 1.0 / std::sqrt(var / double(d) + eps);
+          // The fp32 port normalises in fp32; round here too so both sides rotate the same values.
+          for (int64_t i = 0; i < d; ++i) v[i] = float(float((v[i] - mean) * rstd) * norm[i] + norm[d + i]);
+        }
+        if (rope) {
+          const int64_t tl = t % P;
+          int64_t pos[2] = {0, 0};
+          if (tl >= patch_start) pos[0] = (tl - patch_start) / grid_w + 1, pos[1] = (tl - patch_start) % grid_w + 1;
+          for (int part = 0; part < 2; ++part) {
+            const double* xh = v.data() + part * half;
+            for (int64_t i = 0; i < half; ++i) {
+              const int64_t j = i % (half / 2);
+              const float inv_freq = 1.0f / std::pow(base, float(2 * j) / float(half));
+              const float angle = float(pos[part]) * inv_freq;
+              const double rot = i < half / 2 ? -xh[i + half / 2] : xh[i - half / 2];
+              out[part * half + i] = xh[i] * std::cos(double(angle)) + rot * std::sin(double(angle));
+            }
+          }
+          v = out;
+        }
+        for (int64_t i = 0; i < d; ++i) x[i] = float(v[i]);
+      }
+}
+
+void patch_embed_conv(std::span<const float> images, int64_t F, int64_t H, int64_t W, int64_t k,
+                      std::span<const float> weight, std::span<const float> bias, int64_t C, const float mean[3],
+                      const float std_[3], std::span<float> out) {
+  const int64_t gh = H / k, gw = W / k;
+  for (int64_t f = 0; f < F; ++f)
+    for (int64_t py = 0; py < gh; ++py)
+      for (int64_t px = 0; px < gw; ++px)
+        for (int64_t o = 0; o < C; ++o) {
+          double s = bias.empty() ? 0.0 : bias[o];
+          for (int64_t c = 0; c < 3; ++c)
+            for (int64_t ky = 0; ky < k; ++ky)
+              for (int64_t kx = 0; kx < k; ++kx) {
+                const double v = (images[((f * 3 + c) * H + py * k + ky) * W + px * k + kx] - mean[c]) / std_[c];
+                s += v * weight[((o * 3 + c) * k + ky) * k + kx];
+              }
+          out[((f * gh + py) * gw + px) * C + o] = float(s);
+        }
+}
+
+void adaln_modulate(std::span<const float> x, std::span<const float> mod, int64_t rows, int64_t C, float eps,
+                    std::span<float> y) {
+  std::vector<float> n(rows * C);
+  layer_norm(x, {}, {}, rows, C, eps, n);
+  for (int64_t r = 0; r < rows; ++r)
+    for (int64_t c = 0; c < C; ++c) {
+      const double shift = mod[r * 3 * C + c], scale = mod[r * 3 * C + C + c], gate = mod[r * 3 * C + 2 * C + c];
+      y[r * C + c] = float(gate * (n[r * C + c] * (1.0 + scale) + shift) + x[r * C + c]);
+    }
+}
+
 }  // namespace vge::ref

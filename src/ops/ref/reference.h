@@ -29,4 +29,21 @@ void softmax(std::span<const float> x, int64_t rows, int64_t C, float scale, std
 void attention_qkv(std::span<const float> qkv, int64_t B, int64_t N, int64_t H, int64_t d, float scale,
                    std::span<float> o);
 
+// Attention.q_norm/k_norm then RotaryPositionEmbedding2D on qkv [tokens, 3C], in place, as
+// the PyTorch code reads: per half (y then x) of each head, cat(angles, angles) and
+// rotate_features = cat(-x2, x1). Positions: token t % P < patch_start → 0, else row/col + 1.
+// q_norm/k_norm: weight then bias [2d] or empty.
+void qk_norm_rope(std::vector<float>& qkv, int64_t tokens, int64_t heads, int64_t d, std::span<const float> q_norm,
+                  std::span<const float> k_norm, float eps, bool rope, float base, int64_t P, int64_t patch_start,
+                  int64_t grid_w);
+
+// Conv2d(3, C, k, stride=k) of (img - mean)/std, flattened to [F*gh*gw, C] (PatchEmbed + flatten(2).T).
+void patch_embed_conv(std::span<const float> images, int64_t F, int64_t H, int64_t W, int64_t k,
+                      std::span<const float> weight, std::span<const float> bias, int64_t C, const float mean[3],
+                      const float std_[3], std::span<float> out);
+
+// gate * (LayerNorm(x) * (1 + scale) + shift) + x, mod = [shift | scale | gate].
+void adaln_modulate(std::span<const float> x, std::span<const float> mod, int64_t rows, int64_t C, float eps,
+                    std::span<float> y);
+
 }  // namespace vge::ref
