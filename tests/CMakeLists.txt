@@ -23,4 +23,19 @@ target_link_libraries(test_runtime PRIVATE vge_ops)
 
 # --- evaluation issue tests ---
 # --- selection issue tests ---
+vge_add_test(test_select select/test_sampling.cpp select/test_kmeans.cpp select/test_kcenter.cpp
+             select/test_online_kcenter.cpp select/test_embeddings_file.cpp select/test_weightfree_embedder.cpp
+             select/test_frames.cpp select/test_select.cpp ops/test_kcenter.cpp)
+target_link_libraries(test_select PRIVATE vge_select)
 # --- model issue tests ---
+vge_add_test(test_model_forward model/test_forward_tiny_a.cpp)
+target_link_libraries(test_model_forward PRIVATE vge_model)
+vge_add_test(test_safetensors io/test_safetensors.cpp io/test_safetensors_writer.cpp io/test_safetensors_dtype.cpp
+             io/test_safetensors_fixture.cpp)
+target_link_libraries(test_safetensors PRIVATE vge_io)
+vge_add_test(test_model_io model/test_config.cpp model/test_checkpoint_spec.cpp model/test_checkpoint_validate.cpp
+             model/test_random_checkpoint.cpp)
+target_link_libraries(test_model_io PRIVATE vge_model_io)
+# test_random_checkpoint runs the tool as a program.
+add_dependencies(test_model_io make_random_checkpoint)
+target_compile_definitions(test_model_io PRIVATE VGE_RANDOM_CHECKPOINT_TOOL="$<TARGET_FILE:make_random_checkpoint>")

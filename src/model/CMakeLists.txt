@@ -1,1 +1,26 @@
 # model: VGGT, module by module as the official vggt/ package (config, weights, layers, heads).
+#
+# vge_model_io: host-only model description — the configuration (config.json of
+# the golden fixtures, VGGT-1B defaults built in), the checkpoint layout it implies
+# and the checkpoint check. No Vulkan: tools and tests use it without a device.
+add_library(vge_model_io STATIC
+  config.cpp
+  config_json.cpp
+  checkpoint_spec.cpp
+  checkpoint_validate.cpp)
+target_include_directories(vge_model_io PUBLIC ${PROJECT_SOURCE_DIR}/src ${PROJECT_SOURCE_DIR}/include)
+target_link_libraries(vge_model_io PUBLIC vge_io PRIVATE nlohmann_json::nlohmann_json)
+
+# vge_model: the forward pass on the device, modules named as the official tree
+# (layers/, aggregator, heads/, vggt). (Lead's section.)
+add_library(vge_model STATIC
+  weights.cpp
+  capture.cpp
+  layers/block.cpp
+  layers/pos_embed.cpp
+  layers/vision_transformer.cpp
+  aggregator.cpp
+  heads/head_act.cpp
+  heads/camera_head.cpp
+  vggt.cpp)
+target_link_libraries(vge_model PUBLIC vge_model_io vge_ops vge_io)

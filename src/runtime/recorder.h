@@ -44,6 +44,8 @@ struct DispatchRecord {
   double gpu_us = -1;  // from timestamps after run(); -1 when unavailable
 };
 
+// Lifetime rule: buffers bound by recorded dispatches must stay alive until run()
+// returns; free (or reuse for other data) only after it.
 class Recorder {
  public:
   explicit Recorder(Context& ctx, bool timestamps = true);

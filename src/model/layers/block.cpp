@@ -1,0 +1,116 @@
+#include "model/layers/block.h"
+
+#include "ops/attention.h"
+#include "ops/elementwise.h"
+#include "ops/norm.h"
+#include "runtime/vk_check.h"
+
+namespace vge::model {
+
+Linear Linear::load(Weights& w, const std::string& prefix, bool has_bias) {
+  Linear l;
+  l.weight = &w.get(prefix + ".weight");
+  if (l.weight->shape().size() != 2)
+    throw Error(w.file().path().string() + ": " + prefix + ".weight: got " + shape_string(l.weight->shape()) +
+                ", expected [out, in]");
+  l.out = l.weight->shape()[0];
+  l.in = l.weight->shape()[1];
+  if (has_bias) l.bias = &w.get(prefix + ".bias", {l.out});
+  return l;
+}
+
+void Linear::forward(Recorder& rec, const TensorView& x, const TensorView& y, ops::Activation act) const {
+  const TensorView b = bias ? bias->view() : TensorView{};
+  ops::linear(rec, x, *weight, bias ? &b : nullptr, y, act);
+}
+
+LayerNorm LayerNorm::load(Weights& w, const std::string& prefix, float eps) {
+  LayerNorm n;
+  n.weight = &w.get(prefix + ".weight");
+  n.bias = &w.get(prefix + ".bias", n.weight->shape());
+  n.eps = eps;
+  return n;
+}
+
+void LayerNorm::forward(Recorder& rec, const TensorView& x, const TensorView& y) const {
+  const TensorView wv = weight->view(), bv = bias->view();
+  ops::layer_norm(rec, x, &wv, &bv, eps, y);
+}
+
+Mlp Mlp::load(Weights& w, const std::string& prefix, bool bias) {
+  return Mlp{Linear::load(w, prefix + ".fc1", bias), Linear::load(w, prefix + ".fc2", bias)};
+}
+
+BlockWorkspace::BlockWorkspace(Context& ctx, int64_t r, int64_t C, int64_t hidden_dim)
+    : normed(ctx, {r, C}, DType::F32, "block.normed"),
+      qkv(ctx, {r, 3 * C}, DType::F32, "block.qkv"),
+      attn(ctx, {r, C}, DType::F32, "block.attn"),
+      proj(ctx, {r, C}, DType::F32, "block.proj"),
+      hidden(ctx, {r, hidden_dim}, DType::F32, "block.mlp_hidden"),
+      rows(r) {}
+
+Block Block::load(Weights& w, const std::string& p, int64_t dim, int64_t heads, float eps, bool qk_norm,
+                  bool layer_scale) {
+  Block b;
+  b.dim = dim;
+  b.heads = heads;
+  b.norm1 = LayerNorm::load(w, p + ".norm1", eps);
+  b.norm2 = LayerNorm::load(w, p + ".norm2", eps);
+  b.qkv = Linear::load(w, p + ".attn.qkv");
+  b.proj = Linear::load(w, p + ".attn.proj");
+  b.mlp = Mlp::load(w, p + ".mlp");
+  if (b.qkv.out != 3 * dim || b.qkv.in != dim)
+    throw Error(w.file().path().string() + ": " + p + ".attn.qkv.weight: got " + shape_string(b.qkv.weight->shape()) +
+                ", expected " + shape_string({3 * dim, dim}));
+  if (qk_norm) {
+    // q_norm/k_norm are nn.LayerNorm(head_dim) (eps 1e-5); the kernel takes [weight | bias].
+    const int64_t d = dim / heads;
+    auto pack = [&](const std::string& m) -> const Tensor* {
+      auto wt = w.host(m + ".weight"), bs = w.host(m + ".bias");
+      if (int64_t(wt.size()) != d || int64_t(bs.size()) != d)
+        throw Error(w.file().path().string() + ": " + m + ".weight: expected [" + std::to_string(d) + "]");
+      wt.insert(wt.end(), bs.begin(), bs.end());
+      return &w.derived(m + ".packed", {2 * d}, wt);
+    };
+    b.q_norm_params = pack(p + ".attn.q_norm");
+    b.k_norm_params = pack(p + ".attn.k_norm");
+  }
+  if (layer_scale) {
+    b.ls1 = &w.get(p + ".ls1.gamma", {dim});
+    b.ls2 = &w.get(p + ".ls2.gamma", {dim});
+  }
+  return b;
+}
+
+void Block::forward(Recorder& rec, const TensorView& x, BlockWorkspace& ws, const RopeContext* rope) const {
+  if (x.shape.size() != 3 || x.shape[2] != dim) throw Error("Block: x must be [B, N, " + std::to_string(dim) + "]");
+  const int64_t B = x.shape[0], N = x.shape[1], M = B * N;
+  if (M > ws.rows) throw Error("Block: workspace too small");
+  const TensorView normed = ws.normed.view().rows(0, M), qkv_v = ws.qkv.view().rows(0, M),
+                   att = ws.attn.view().rows(0, M), prj = ws.proj.view().rows(0, M),
+                   hid = ws.hidden.view().rows(0, M).reshaped({M, mlp.fc1.out});
+  const TensorView x2 = x.reshaped({M, dim});
+
+  // x = x + ls1(attn(norm1(x)))
+  norm1.forward(rec, x2, normed);
+  qkv.forward(rec, normed, qkv_v);
+  if (q_norm_params || rope) {
+    const TensorView qn = q_norm_params ? q_norm_params->view() : TensorView{}, kn = k_norm_params ? k_norm_params->view() : TensorView{};
+    const TensorView table = rope ? rope->table->view() : TensorView{};
+    ops::qk_norm_rope(rec, qkv_v, heads, q_norm_params ? &qn : nullptr, k_norm_params ? &kn : nullptr, qk_eps,
+                      rope ? &table : nullptr, rope ? rope->max_pos : 0, rope ? rope->grid : ops::TokenGrid{});
+  }
+  ops::attention_qkv(rec, qkv_v.reshaped({B, N, 3 * dim}), heads, att.reshaped({B, N, dim}));
+  proj.forward(rec, att, prj);
+  if (ls1) ops::mul(rec, prj, *ls1, prj);
+  ops::add(rec, x2, prj, x2);
+
+  // x = x + ls2(mlp(norm2(x)))
+  norm2.forward(rec, x2, normed);
+  mlp.fc1.forward(rec, normed, hid, ops::Activation::Gelu);
+  mlp.fc2.forward(rec, hid, prj);
+  if (ls2) ops::mul(rec, prj, *ls2, prj);
+  ops::add(rec, x2, prj, x2);
+}
+
+}  // namespace vge::model

@@ -1,0 +1,73 @@
+#pragma once
+// The transformer building blocks of vggt/layers (and DINOv2's): nn.Linear,
+// nn.LayerNorm, LayerScale, Mlp, Attention (optional qk-norm and 2D RoPE) and
+// Block = x + ls1(attn(norm1(x))), then x + ls2(mlp(norm2(x))). Each holds the
+// device weights of its official-name prefix and records its dispatches.
+#include <string>
+
+#include "model/weights.h"
+#include "ops/attention_prep.h"
+#include "ops/gemm.h"
+#include "runtime/recorder.h"
+
+namespace vge::model {
+
+// nn.Linear: weight [out, in], bias [out] (optional).
+struct Linear {
+  const Tensor* weight = nullptr;
+  const Tensor* bias = nullptr;
+  int64_t in = 0, out = 0;
+
+  static Linear load(Weights& w, const std::string& prefix, bool has_bias = true);
+  void forward(Recorder& rec, const TensorView& x, const TensorView& y, ops::Activation act = ops::Activation::None) const;
+};
+
+// nn.LayerNorm(dim, eps): weight, bias [dim].
+struct LayerNorm {
+  const Tensor* weight = nullptr;
+  const Tensor* bias = nullptr;
+  float eps = 1e-5f;
+
+  static LayerNorm load(Weights& w, const std::string& prefix, float eps);
+  void forward(Recorder& rec, const TensorView& x, const TensorView& y) const;
+};
+
+// Mlp: fc1 → GELU (erf) → fc2.
+struct Mlp {
+  Linear fc1, fc2;
+  static Mlp load(Weights& w, const std::string& prefix, bool bias = true);
+};
+
+// Where RoPE positions come from (aggregator tokens: special tokens at 0, patches at row/col + 1).
+struct RopeContext {
+  const Tensor* table = nullptr;  // ops::rope_table(head_dim, max_pos, base)
+  int64_t max_pos = 0;
+  ops::TokenGrid grid;
+};
+
+// Scratch tensors a Block needs for `tokens` rows of width C (reused across blocks).
+struct BlockWorkspace {
+  Tensor normed, qkv, attn, proj, hidden;
+  int64_t rows = 0;
+  BlockWorkspace(Context& ctx, int64_t rows, int64_t C, int64_t hidden_dim);
+};
+
+// vggt/layers/block.py Block (and DINOv2's NestedTensorBlock: the same math).
+struct Block {
+  LayerNorm norm1, norm2;
+  Linear qkv, proj;                     // attn.qkv, attn.proj
+  const Tensor* q_norm_params = nullptr;  // attn.q_norm [weight | bias] packed for the kernel (qk_norm=True)
+  const Tensor* k_norm_params = nullptr;  // attn.k_norm, same
+  float qk_eps = 1e-5f;                   // nn.LayerNorm(head_dim) default eps
+  const Tensor* ls1 = nullptr;          // ls1.gamma [C] (null: no LayerScale)
+  const Tensor* ls2 = nullptr;
+  Mlp mlp;
+  int64_t dim = 0, heads = 0;
+
+  static Block load(Weights& w, const std::string& prefix, int64_t dim, int64_t heads, float eps, bool qk_norm,
+                    bool layer_scale);
+  // x [batches, tokens, C] in place; attention within each batch entry.
+  void forward(Recorder& rec, const TensorView& x, BlockWorkspace& ws, const RopeContext* rope) const;
+};
+
+}  // namespace vge::model

@@ -1,0 +1,39 @@
+#include "model/vggt.h"
+
+#include "runtime/vk_check.h"
+
+namespace vge::model {
+
+Vggt::Vggt(Weights& w, const VggtConfig& cfg, const HeadSet& heads) : cfg_(cfg), heads_(heads) {
+  if (heads.depth || heads.point || heads.track)
+    throw Error("the depth, point and track heads are not implemented yet; use --heads camera");
+  aggregator_ = std::make_unique<Aggregator>(w, cfg);
+  if (heads.camera) camera_head_ = std::make_unique<CameraHead>(w, cfg.camera_head);
+}
+
+std::set<int64_t> Vggt::layers_needed() const {
+  std::set<int64_t> keep;
+  if (heads_.camera) keep.insert(cfg_.aggregator.depth - 1);
+  return keep;
+}
+
+VggtOutputs Vggt::forward(Recorder& rec, const TensorView& images, Capture* capture, const Progress& progress) {
+  if (images.shape.size() != 4 || images.shape[1] != 3)
+    throw Error("images must be [S, 3, H, W], got " + shape_string(images.shape));
+  VggtOutputs out;
+  out.S = images.shape[0];
+  out.H = images.shape[2];
+  out.W = images.shape[3];
+  std::set<int64_t> keep = layers_needed();
+  if (capture)
+    for (int64_t i = 0; i < cfg_.aggregator.depth; ++i) keep.insert(i);
+  AggregatorOutput agg = aggregator_->forward(rec, images, keep, capture, progress);
+  if (camera_head_) {
+    out.pose_enc_list = camera_head_->forward(rec, agg.layers.at(cfg_.aggregator.depth - 1));
+    out.pose_enc = out.pose_enc_list.back();
+    if (progress) progress("camera_head", 1, 1);
+  }
+  return out;
+}
+
+}  // namespace vge::model

@@ -1,0 +1,41 @@
+#pragma once
+// vggt/models/vggt.py VGGT: the aggregator, then the requested heads.
+// Implemented so far: aggregator (with its DINOv2 patch embed) and camera head;
+// the DPT depth/point heads and the track head are next (see the model issue).
+#include <memory>
+#include <set>
+#include <vector>
+
+#include "model/aggregator.h"
+#include "model/config.h"
+#include "model/heads/camera_head.h"
+#include "model/weights.h"
+
+namespace vge::model {
+
+struct VggtOutputs {
+  int64_t S = 0, H = 0, W = 0;
+  std::vector<std::vector<float>> pose_enc_list;  // camera head: iterations × [S, 9]
+  std::vector<float> pose_enc;                    // the last of pose_enc_list
+};
+
+class Vggt {
+ public:
+  Vggt(Weights& w, const VggtConfig& cfg, const HeadSet& heads);
+
+  // images [S, 3, H, W] in [0, 1] (batch 1).
+  VggtOutputs forward(Recorder& rec, const TensorView& images, Capture* capture = nullptr,
+                      const Progress& progress = {});
+
+  // Aggregator list entries the requested heads read (camera: the last; DPT heads: their
+  // intermediate_layer_idx), from the config.
+  std::set<int64_t> layers_needed() const;
+
+ private:
+  VggtConfig cfg_;
+  HeadSet heads_;
+  std::unique_ptr<Aggregator> aggregator_;
+  std::unique_ptr<CameraHead> camera_head_;
+};
+
+}  // namespace vge::model

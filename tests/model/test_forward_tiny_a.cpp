@@ -1,0 +1,133 @@
+// The forward pass against the golden fixture tiny-a (official PyTorch VGGT,
+// random weights, S=3 frames of 42×56): every intermediate the fixture records
+// for the implemented modules, then the camera head's outputs.
+//
+// Tolerance (tests/data/golden/tiny-a/README.md): max |ours - official| relative to
+// the tensor's max |value| within 10× the fixture's own fp32-vs-fp64 noise floor
+// (its "rel. to max abs" column), with a floor of 1e-5.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <memory>
+
+#include "io/safetensors.h"
+#include "model/config.h"
+#include "model/vggt.h"
+#include "support/gpu_fixture.h"
+
+namespace vge::test {
+namespace {
+
+const std::string kDir = std::string(VGE_TEST_DATA_DIR) + "/golden/tiny-a/";
+
+struct Fixture {
+  model::VggtConfig cfg = model::load_config(kDir + "config.json");
+  std::shared_ptr<io::SafetensorsFile> weights = std::make_shared<io::SafetensorsFile>(kDir + "weights.safetensors");
+  io::SafetensorsFile inputs{kDir + "inputs.safetensors"};
+  io::SafetensorsFile outputs{kDir + "outputs.safetensors"};
+};
+
+Fixture& fixture() {
+  static Fixture f;
+  return f;
+}
+
+// The fixture's fp32-vs-fp64 relative noise floor per tensor (README table).
+double noise_floor(const std::string& name) {
+  static const std::map<std::string, double> floors = {
+      {"inter.dino.patch_embed_conv_tokens", 8.21e-07}, {"inter.dino.pos_embed_interpolated", 0},
+      {"inter.dino.x_prenorm", 7.15e-07},              {"inter.dino.x_norm_clstoken", 5.04e-07},
+      {"inter.dino.x_norm_regtokens", 3.65e-07},       {"inter.dino.x_norm_patchtokens", 6.57e-07},
+      {"inter.aggregator.tokens.00", 6.65e-07},        {"inter.aggregator.tokens.01", 6.94e-07},
+      {"inter.aggregator.tokens.02", 7.09e-07},        {"inter.aggregator.tokens.03", 6.71e-07},
+      {"pose_enc", 4.84e-07},                          {"pose_enc_list", 4.84e-07},
+  };
+  return floors.at(name);
+}
+
+void expect_matches_fixture(const std::vector<float>& got, const std::string& name) {
+  const auto want = fixture().outputs.to_f32(name);
+  ASSERT_EQ(got.size(), want.size()) << name;
+  double max_abs = 0, max_ref = 0;
+  size_t bad = 0;
+  for (size_t i = 0; i < want.size(); ++i) {
+    if (!std::isfinite(got[i])) ++bad;
+    max_abs = std::max(max_abs, double(std::fabs(got[i] - want[i])));
+    max_ref = std::max(max_ref, double(std::fabs(want[i])));
+  }
+  const double rel = max_abs / max_ref, tol = std::max(10 * noise_floor(name), 1e-5);
+  EXPECT_EQ(bad, 0u) << name << ": non-finite values";
+  EXPECT_LE(rel, tol) << name << ": max abs error " << max_abs << " (max |ref| " << max_ref << ")";
+  std::printf("[fixture] %-40s rel err %.2e (tol %.1e)\n", name.c_str(), rel, tol);
+}
+
+// Rows [first, first+count) of each frame of [F, T, C].
+std::vector<float> frame_rows(const std::vector<float>& x, int64_t F, int64_t T, int64_t C, int64_t first, int64_t count) {
+  std::vector<float> out;
+  for (int64_t f = 0; f < F; ++f)
+    out.insert(out.end(), x.begin() + (f * T + first) * C, x.begin() + (f * T + first + count) * C);
+  return out;
+}
+
+class TinyA : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    Context& ctx = context();
+    auto& fx = fixture();
+    weights_ = std::make_unique<model::Weights>(ctx, fx.weights);
+    auto img = fx.inputs.to_f32("images");
+    images_ = std::make_unique<Tensor>(Tensor::from_host(ctx, fx.inputs.info("images").shape, img.data(), "images"));
+    capture_ = std::make_unique<model::Capture>(ctx);
+    model::HeadSet heads = model::HeadSet::none();
+    heads.camera = true;
+    model::Vggt vggt(*weights_, fx.cfg, heads);
+    Recorder rec(ctx);
+    out_ = vggt.forward(rec, *images_, capture_.get());
+  }
+  static void TearDownTestSuite() {
+    capture_.reset();
+    images_.reset();
+    weights_.reset();
+  }
+  static std::unique_ptr<model::Weights> weights_;
+  static std::unique_ptr<Tensor> images_;
+  static std::unique_ptr<model::Capture> capture_;
+  static model::VggtOutputs out_;
+};
+std::unique_ptr<model::Weights> TinyA::weights_;
+std::unique_ptr<Tensor> TinyA::images_;
+std::unique_ptr<model::Capture> TinyA::capture_;
+model::VggtOutputs TinyA::out_;
+
+TEST_F(TinyA, DinoPatchEmbedAndPosEmbed) {
+  expect_matches_fixture(capture_->host("inter.dino.patch_embed_conv_tokens"), "inter.dino.patch_embed_conv_tokens");
+  expect_matches_fixture(capture_->host("inter.dino.pos_embed_interpolated"), "inter.dino.pos_embed_interpolated");
+}
+
+TEST_F(TinyA, DinoBlocksAndFinalNorm) {
+  const auto& d = fixture().cfg.dino;
+  const int64_t F = 3, R = d.num_register_tokens, T = 1 + R + 12, C = d.embed_dim;
+  expect_matches_fixture(capture_->host("inter.dino.x_prenorm"), "inter.dino.x_prenorm");
+  const auto xn = capture_->host("dino.x_norm");
+  expect_matches_fixture(frame_rows(xn, F, T, C, 0, 1), "inter.dino.x_norm_clstoken");
+  expect_matches_fixture(frame_rows(xn, F, T, C, 1, R), "inter.dino.x_norm_regtokens");
+  expect_matches_fixture(frame_rows(xn, F, T, C, 1 + R, T - 1 - R), "inter.dino.x_norm_patchtokens");
+}
+
+TEST_F(TinyA, AggregatorTokensEveryLayer) {
+  for (int i = 0; i < 4; ++i) {
+    char name[64];
+    std::snprintf(name, sizeof name, "inter.aggregator.tokens.%02d", i);
+    expect_matches_fixture(capture_->host(name), name);
+  }
+}
+
+TEST_F(TinyA, CameraHeadPoseEncodings) {
+  std::vector<float> all;
+  for (auto& it : out_.pose_enc_list) all.insert(all.end(), it.begin(), it.end());
+  expect_matches_fixture(all, "pose_enc_list");
+  expect_matches_fixture(out_.pose_enc, "pose_enc");
+}
+
+}  // namespace
+}  // namespace vge::test
