@@ -1,6 +1,6 @@
 #version 450
 // Linear layer in the nn.Linear layout:  Y[M,N] = X[M,K] · W[N,K]ᵀ (+ bias[N]) (then GELU).
-// Reproduces: torch.nn.functional.linear(x, weight, bias) (+ nn.GELU()).
+// Reproduces: torch.nn.functional.linear(x, weight, bias) (+ nn.GELU() or nn.ReLU()).
 //
 // CPU-style register blocking for llvmpipe (see LAVAPIPE_NOTES): a workgroup is
 // one subgroup; it owns a TM×TN output tile. The subgroup's lanes split K (lane l
@@ -12,7 +12,7 @@
 //
 // Bindings:   0 X texels [M*K]   1 W texels [N*K]   2 bias [N] fp32 storage   3 Y [M, ldy] fp32 storage
 // Push:       GemmPush { uint M; uint N; uint K; uint ldy; uint has_bias; }
-// Spec:       0 local_size_x (= subgroup size S), 1 TM, 2 TN, 3 ACT (0 none, 1 GELU erf)
+// Spec:       0 local_size_x (= subgroup size S), 1 TM, 2 TN, 3 ACT (0 none, 1 GELU erf, 2 ReLU)
 // Dispatch:   x = ceil(N / TN), y = ceil(M / TM).
 #extension GL_GOOGLE_include_directive : require
 #extension GL_KHR_shader_subgroup_arithmetic : require
@@ -84,6 +84,7 @@ void main() {
       if (lane == 0u && m < pc.M && n < pc.N) {
         if (pc.has_bias != 0u) s += bias[n];
         if (ACT == 1u) s = vge_gelu(s);
+        if (ACT == 2u) s = max(s, 0.0);
         y[m * pc.ldy + n] = s;
       }
     }

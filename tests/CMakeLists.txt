@@ -17,11 +17,40 @@ function(vge_add_test name)
 endfunction()
 
 vge_add_test(test_runtime runtime/test_device_select.cpp runtime/test_memory.cpp runtime/test_recorder.cpp)
-vge_add_test(test_ops ops/test_elementwise.cpp ops/test_norm.cpp ops/test_gemm.cpp ops/test_attention.cpp ops/test_tokens.cpp)
+vge_add_test(test_ops ops/test_elementwise.cpp ops/test_norm.cpp ops/test_gemm.cpp ops/test_attention.cpp ops/test_tokens.cpp ops/test_conv.cpp)
 target_link_libraries(test_ops PRIVATE vge_ops vge_ops_ref)
 target_link_libraries(test_runtime PRIVATE vge_ops)
 
 # --- evaluation issue tests ---
+vge_add_test(test_eval_io io/test_pose_conventions.cpp io/test_trajectory_io.cpp io/test_trajectory_association.cpp
+             io/test_dataset.cpp io/test_colmap.cpp io/test_ply.cpp io/test_depth_export.cpp)
+find_package(ZLIB REQUIRED)  # test_depth_export checks the PNG chunk CRC with zlib's crc32
+target_link_libraries(test_eval_io PRIVATE vge_io ZLIB::ZLIB)
+vge_add_test(test_eval eval/test_umeyama.cpp eval/test_ate_vs_evo.cpp eval/test_rpe.cpp eval/test_pose_auc.cpp
+             eval/test_pointcloud_metrics.cpp eval/test_coverage_sweep.cpp eval/test_plots.cpp eval/test_pose_pairs.cpp)
+target_link_libraries(test_eval PRIVATE vge_eval)
+# The CLI end to end: evo's numbers, the exact copy, an error, the sweep.
+set(vge_eval_data ${CMAKE_CURRENT_SOURCE_DIR}/data/eval)
+add_test(NAME EvalCli.fr1_rgbdslam_se3_matches_evo
+         COMMAND vggt-edge eval --gt ${vge_eval_data}/trajectories/freiburg1_xyz-groundtruth.txt
+                 --est ${vge_eval_data}/trajectories/freiburg1_xyz-rgbdslam.txt --align se3 --max-dt 0.01)
+set_tests_properties(EvalCli.fr1_rgbdslam_se3_matches_evo PROPERTIES
+                     PASS_REGULAR_EXPRESSION "paired: +785 poses.*ATE \\(translation\\) +rmse 0\\.013470 ")
+add_test(NAME EvalCli.exact_sim3_copy_is_zero
+         COMMAND vggt-edge eval --gt ${vge_eval_data}/peer_checks/vamr_checkerboard_s4/groundtruth_at_frames.txt
+                 --est ${vge_eval_data}/peer_checks/vamr_checkerboard_s4/est_sim3_exact.txt --json)
+set_tests_properties(EvalCli.exact_sim3_copy_is_zero PROPERTIES
+                     PASS_REGULAR_EXPRESSION "\"ate\": {[^}]*\"rmse\": [0-9.]+e-(09|1[0-9])")
+add_test(NAME EvalCli.malformed_line_names_file_and_line
+         COMMAND vggt-edge eval --gt ${vge_eval_data}/tum_fr3_office_sg17/rgb.txt
+                 --est ${vge_eval_data}/peer_checks/tum_fr3_office_sg17/est_se3_noise.txt)
+set_tests_properties(EvalCli.malformed_line_names_file_and_line PROPERTIES
+                     PASS_REGULAR_EXPRESSION "error: .*tum_fr3_office_sg17/rgb.txt:4: expected 8 numbers")
+add_test(NAME EvalCli.sweep_writes_table_csv_and_plots
+         COMMAND vggt-edge sweep ${vge_eval_data}/strecha_castle_p30 --strategies uniform,random --sizes 5,10,31
+                 --seeds 3 --out ${CMAKE_CURRENT_BINARY_DIR}/eval_sweep_castle)
+set_tests_properties(EvalCli.sweep_writes_table_csv_and_plots PROPERTIES
+                     PASS_REGULAR_EXPRESSION "size 31 skipped.*random +10 .*wrote .*results.csv")
 # --- selection issue tests ---
 vge_add_test(test_select select/test_sampling.cpp select/test_kmeans.cpp select/test_kcenter.cpp
              select/test_online_kcenter.cpp select/test_embeddings_file.cpp select/test_weightfree_embedder.cpp

@@ -8,7 +8,8 @@ add_library(vge_ops STATIC
   attention.cpp
   attention_prep.cpp
   tokens.cpp
-  adaln.cpp)
+  adaln.cpp
+  conv.cpp)
 target_link_libraries(vge_ops PUBLIC vge_runtime)
 
 # Plain CPU references of every op (tests, selfcheck, benchmarks).

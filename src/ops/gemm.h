@@ -7,7 +7,7 @@
 
 namespace vge::ops {
 
-enum class Activation : uint32_t { None = 0, Gelu = 1 };
+enum class Activation : uint32_t { None = 0, Gelu = 1, Relu = 2 };
 
 struct GemmPush {
   uint32_t M;

@@ -27,9 +27,11 @@ KCenterGeometry kcenter_geometry(const Context& ctx, int64_t n) {
   return g;
 }
 
+int64_t kcenter_partial_words(const Context& ctx, int64_t n) { return int64_t(4) * kcenter_geometry(ctx, n).groups; }
+
 KCenterBuffers::KCenterBuffers(Context& ctx, int64_t n, int64_t k)
     : min_dist(ctx, {std::max<int64_t>(n, 1)}, DType::F32, "kcenter min_dist"),
-      partial(ctx, {int64_t(2) * kcenter_geometry(ctx, n).groups * 2}, DType::I32, "kcenter partials"),
+      partial(ctx, {kcenter_partial_words(ctx, n)}, DType::I32, "kcenter partials"),
       result(ctx, {std::max<int64_t>(k, 0) + 1}, DType::I32, "kcenter result") {}
 
 bool kcenter_fits(const Context& ctx, int64_t n, int64_t d) {
@@ -38,7 +40,7 @@ bool kcenter_fits(const Context& ctx, int64_t n, int64_t d) {
          texels(n, d) <= caps.max_texel_buffer_elements && uint64_t(n) < UINT32_MAX;
 }
 
-void record_farthest_first(Recorder& rec, const TensorView& x, int64_t first, int64_t k, KCenterBuffers& out) {
+void record_farthest_first(Recorder& rec, const TensorView& x, int64_t first, int64_t k, const KCenterOutputs& out) {
   require_f32(x, "kcenter", "x");
   require(x.shape.size() == 2, "kcenter", "x must be [N, D], got " + shape_string(x.shape));
   const int64_t N = x.shape[0], D = x.shape[1];
@@ -48,8 +50,12 @@ void record_farthest_first(Recorder& rec, const TensorView& x, int64_t first, in
   Context& ctx = rec.ctx();
   require(kcenter_fits(ctx, N, D), "kcenter", "x " + shape_string(x.shape) + " is larger than one texel binding");
   const KCenterGeometry g = kcenter_geometry(ctx, N);
-  require(out.min_dist.numel() == N && out.result.numel() == k + 1 && out.partial.numel() == int64_t(4) * g.groups,
-          "kcenter", "buffers were sized for another N or k");
+  // 32-bit words each; partial and result hold integers, whatever dtype their views carry.
+  require(out.min_dist.dtype == DType::F32 && out.min_dist.numel() == N && out.min_dist.bytes() == size_t(N) * 4,
+          "kcenter", "min_dist must be F32 [" + std::to_string(N) + "]");
+  require(out.partial.bytes() == size_t(4) * g.groups * 4, "kcenter",
+          "partial must hold " + std::to_string(4 * g.groups) + " 32-bit words");
+  require(out.result.bytes() == size_t(k + 1) * 4, "kcenter", "result must hold k + 1 = " + std::to_string(k + 1) + " 32-bit words");
 
   const bool vec4 = use_vec4(D);
   const uint32_t S = subgroup_width(ctx);
@@ -64,22 +70,23 @@ void record_farthest_first(Recorder& rec, const TensorView& x, int64_t first, in
   for (int64_t t = 0; t <= k; ++t) {
     push.t = uint32_t(t);
     const bool final_step = t == k;
-    rec.dispatch(kern, {xb, out.min_dist.view().span, out.partial.view().span, out.result.view().span}, push,
+    rec.dispatch(kern, {xb, out.min_dist.span, out.partial.span, out.result.span}, push,
                  {final_step ? 1u : g.groups},
                  {final_step ? "kcenter_radius" : "kcenter_step", shape, final_step ? 0.0 : 3.0 * double(N) * D,
                   final_step ? 8.0 * g.groups : 4.0 * double(N) * D + 8.0 * N});
   }
 }
 
-FarthestFirstGpu read_farthest_first(Context& ctx, const KCenterBuffers& out, int64_t k) {
+FarthestFirstGpu read_farthest_first(Context& ctx, const KCenterOutputs& out, int64_t k) {
   FarthestFirstGpu r;
   std::vector<uint32_t> res(size_t(k) + 1);
-  ctx.download(out.result.view().span, res.data(), res.size() * 4);
+  ctx.download(out.result.span, res.data(), res.size() * 4);
   r.order.assign(res.begin(), res.begin() + k);
   float radius2;
   std::memcpy(&radius2, &res[size_t(k)], 4);
   r.radius = std::sqrt(double(radius2));
-  r.min_dist = out.min_dist.to_host(ctx);
+  r.min_dist.resize(size_t(out.min_dist.numel()));
+  ctx.download(out.min_dist.span, r.min_dist.data(), r.min_dist.size() * 4);
   return r;
 }
 

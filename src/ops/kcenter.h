@@ -30,26 +30,33 @@ struct KCenterGeometry {
 };
 KCenterGeometry kcenter_geometry(const Context& ctx, int64_t n);
 
-// Scratch and outputs of one traversal, sized for N rows and k centres.
+// Scratch and outputs of one traversal (views, so tests can surround them with guards).
+struct KCenterOutputs {
+  TensorView min_dist;  // [N] F32: min_j ||x_i - c_j||², -1 for chosen rows
+  TensorView partial;   // [4 * groups] 32-bit words: (max bits, argmax) per workgroup, double-buffered
+  TensorView result;    // [k + 1] 32-bit words: c_0..c_{k-1}, then the covering radius² (float bits)
+};
+// Words of KCenterOutputs::partial for N rows.
+int64_t kcenter_partial_words(const Context& ctx, int64_t n);
+
+// Owning storage for KCenterOutputs, sized for N rows and k centres.
 struct KCenterBuffers {
-  Tensor min_dist;  // [N] F32: min_j ||x_i - c_j||², -1 for chosen rows
-  Tensor partial;   // [2 * groups * 2] I32: (max bits, argmax) per workgroup, double-buffered
-  Tensor result;    // [k + 1] I32: c_0..c_{k-1}, then the covering radius² (float bits)
+  Tensor min_dist, partial, result;
   KCenterBuffers(Context& ctx, int64_t n, int64_t k);
+  KCenterOutputs views() const { return {min_dist.view(), partial.view(), result.view()}; }
 };
 
 // Records the k + 1 dispatches of a farthest-first traversal of x [N, D] starting at row
 // `first` (0 <= first < N, 1 <= k <= N). Nothing runs until rec.run().
-void record_farthest_first(Recorder& rec, const TensorView& x, int64_t first, int64_t k, KCenterBuffers& out);
+void record_farthest_first(Recorder& rec, const TensorView& x, int64_t first, int64_t k, const KCenterOutputs& out);
 
 struct FarthestFirstGpu {
   std::vector<int64_t> order;   // centres in the order chosen (order[0] = first)
   double radius = 0;            // covering radius max_i min_j ||x_i - c_j|| (not squared)
   std::vector<float> min_dist;  // [N] squared distance to the nearest centre, -1 for centres
-  double gpu_ms = -1;           // first to last timestamp of the submission
 };
 // Reads back the results of a run recorded by record_farthest_first.
-FarthestFirstGpu read_farthest_first(Context& ctx, const KCenterBuffers& out, int64_t k);
+FarthestFirstGpu read_farthest_first(Context& ctx, const KCenterOutputs& out, int64_t k);
 
 // Largest N*D the kernel binds at once (the texel-buffer and storage-range limits); callers
 // with more data use the CPU traversal.

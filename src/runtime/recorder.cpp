@@ -187,6 +187,7 @@ void Recorder::release_transients() {
 
 void Recorder::run() {
   if (!recording_) {
+    held_.clear();
     done_.clear();
     span_us_ = -1;
     return;
@@ -226,6 +227,7 @@ void Recorder::run() {
   }
   queries_used_ = 0;
   release_transients();
+  held_.clear();
   done_ = std::move(pending_);
   pending_.clear();
 }

@@ -13,6 +13,7 @@
 
 #include "runtime/memory.h"
 #include "runtime/pipeline.h"
+#include "runtime/tensor.h"
 
 namespace vge {
 
@@ -61,6 +62,10 @@ class Recorder {
   void dispatch_raw(const Kernel& k, std::initializer_list<Binding> bindings, const void* push,
                     uint32_t push_size, Groups groups, DispatchInfo info);
 
+  // Keeps a scratch tensor alive until the next run() has finished (op-internal
+  // temporaries such as im2col columns), then frees it.
+  void hold(Tensor&& t) { held_.push_back(std::move(t)); }
+
   // Submit everything recorded, wait, read timestamps. The recorder is then empty
   // and can record again; records() keeps the last run's dispatches.
   void run();
@@ -90,6 +95,7 @@ class Recorder {
   std::vector<DispatchRecord> done_;
   double span_us_ = -1;
   VkFence fence_ = VK_NULL_HANDLE;
+  std::vector<Tensor> held_;
 };
 
 }  // namespace vge

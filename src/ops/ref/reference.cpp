@@ -145,4 +145,76 @@ void adaln_modulate(std::span<const float> x, std::span<const float> mod, int64_
     }
 }
 
+std::vector<float> conv2d_nchw(std::span<const float> x, int64_t F, int64_t C, int64_t H, int64_t W,
+                               std::span<const float> w, std::span<const float> bias, int64_t OC, int64_t KH,
+                               int64_t KW, int64_t stride, int64_t pad) {
+  const int64_t OH = (H + 2 * pad - KH) / stride + 1, OW = (W + 2 * pad - KW) / stride + 1;
+  std::vector<float> y(F * OC * OH * OW);
+  for (int64_t f = 0; f < F; ++f)
+    for (int64_t o = 0; o < OC; ++o)
+      for (int64_t oy = 0; oy < OH; ++oy)
+        for (int64_t ox = 0; ox < OW; ++ox) {
+          double s = bias.empty() ? 0.0 : bias[o];
+          for (int64_t c = 0; c < C; ++c)
+            for (int64_t ky = 0; ky < KH; ++ky)
+              for (int64_t kx = 0; kx < KW; ++kx) {
+                const int64_t iy = oy * stride - pad + ky, ix = ox * stride - pad + kx;
+                if (iy < 0 || ix < 0 || iy >= H || ix >= W) continue;
+                s += double(x[((f * C + c) * H + iy) * W + ix]) * w[((o * C + c) * KH + ky) * KW + kx];
+              }
+          y[((f * OC + o) * OH + oy) * OW + ox] = float(s);
+        }
+  return y;
+}
+
+std::vector<float> conv_transpose2d_nchw(std::span<const float> x, int64_t F, int64_t C, int64_t H, int64_t W,
+                                         std::span<const float> w, std::span<const float> bias, int64_t OC, int64_t k) {
+  const int64_t OH = H * k, OW = W * k;
+  std::vector<float> y(F * OC * OH * OW);
+  for (int64_t f = 0; f < F; ++f)
+    for (int64_t o = 0; o < OC; ++o)
+      for (int64_t Y = 0; Y < OH; ++Y)
+        for (int64_t X = 0; X < OW; ++X) {
+          double s = bias.empty() ? 0.0 : bias[o];
+          for (int64_t c = 0; c < C; ++c)
+            s += double(x[((f * C + c) * H + Y / k) * W + X / k]) * w[((c * OC + o) * k + Y % k) * k + X % k];
+          y[((f * OC + o) * OH + Y) * OW + X] = float(s);
+        }
+  return y;
+}
+
+std::vector<float> resize_bilinear_nchw(std::span<const float> x, int64_t F, int64_t C, int64_t IH, int64_t IW,
+                                        int64_t OH, int64_t OW) {
+  std::vector<float> y(F * C * OH * OW);
+  const double sy = OH > 1 ? double(IH - 1) / double(OH - 1) : 0, sx = OW > 1 ? double(IW - 1) / double(OW - 1) : 0;
+  for (int64_t fc = 0; fc < F * C; ++fc)
+    for (int64_t oy = 0; oy < OH; ++oy)
+      for (int64_t ox = 0; ox < OW; ++ox) {
+        const double fy = sy * oy, fx = sx * ox;
+        const int64_t y0 = std::min<int64_t>(int64_t(fy), IH - 1), x0 = std::min<int64_t>(int64_t(fx), IW - 1);
+        const int64_t y1 = std::min(y0 + 1, IH - 1), x1 = std::min(x0 + 1, IW - 1);
+        const double ly = fy - y0, lx = fx - x0;
+        const float* p = x.data() + fc * IH * IW;
+        y[(fc * OH + oy) * OW + ox] = float((1 - ly) * ((1 - lx) * p[y0 * IW + x0] + lx * p[y0 * IW + x1]) +
+                                            ly * ((1 - lx) * p[y1 * IW + x0] + lx * p[y1 * IW + x1]));
+      }
+  return y;
+}
+
+std::vector<float> nchw_to_nhwc(std::span<const float> x, int64_t F, int64_t C, int64_t H, int64_t W) {
+  std::vector<float> y(x.size());
+  for (int64_t f = 0; f < F; ++f)
+    for (int64_t c = 0; c < C; ++c)
+      for (int64_t i = 0; i < H * W; ++i) y[(f * H * W + i) * C + c] = x[(f * C + c) * H * W + i];
+  return y;
+}
+
+std::vector<float> nhwc_to_nchw(std::span<const float> x, int64_t F, int64_t H, int64_t W, int64_t C) {
+  std::vector<float> y(x.size());
+  for (int64_t f = 0; f < F; ++f)
+    for (int64_t c = 0; c < C; ++c)
+      for (int64_t i = 0; i < H * W; ++i) y[(f * C + c) * H * W + i] = x[(f * H * W + i) * C + c];
+  return y;
+}
+
 }  // namespace vge::ref

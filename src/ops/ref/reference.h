@@ -46,4 +46,21 @@ void patch_embed_conv(std::span<const float> images, int64_t F, int64_t H, int64
 void adaln_modulate(std::span<const float> x, std::span<const float> mod, int64_t rows, int64_t C, float eps,
                     std::span<float> y);
 
+// torch.nn.functional.conv2d on NCHW: x [F, C, H, W], w [OC, C, KH, KW], bias [OC] or empty.
+std::vector<float> conv2d_nchw(std::span<const float> x, int64_t F, int64_t C, int64_t H, int64_t W,
+                               std::span<const float> w, std::span<const float> bias, int64_t OC, int64_t KH,
+                               int64_t KW, int64_t stride, int64_t pad);
+
+// torch.nn.functional.conv_transpose2d with kernel == stride == k, no padding: w [C, OC, k, k].
+std::vector<float> conv_transpose2d_nchw(std::span<const float> x, int64_t F, int64_t C, int64_t H, int64_t W,
+                                         std::span<const float> w, std::span<const float> bias, int64_t OC, int64_t k);
+
+// F.interpolate(mode="bilinear", align_corners=True) on NCHW.
+std::vector<float> resize_bilinear_nchw(std::span<const float> x, int64_t F, int64_t C, int64_t IH, int64_t IW,
+                                        int64_t OH, int64_t OW);
+
+// Layout conversions for tests: NCHW ↔ NHWC.
+std::vector<float> nchw_to_nhwc(std::span<const float> x, int64_t F, int64_t C, int64_t H, int64_t W);
+std::vector<float> nhwc_to_nchw(std::span<const float> x, int64_t F, int64_t H, int64_t W, int64_t C);
+
 }  // namespace vge::ref

@@ -1,0 +1,40 @@
+#version 450
+// Bilinear resize of NHWC tensors with align_corners = True:
+//   src coordinate = dst index * (in - 1) / (out - 1)   (0 when out == 1)
+// Reproduces: F.interpolate(x, size, mode="bilinear", align_corners=True) (every resize of
+// the DPT heads, via custom_interpolate), on NHWC data.
+//
+// Bindings:   0 x [F, IH, IW, C] fp32 texels (R32F)   1 y: elements [first, first + count) of [F, OH, OW, C]
+// Push:       ResizePush { uint F; uint IH; uint IW; uint OH; uint OW; uint C; float sy; float sx; uint first; uint count; }
+// Spec:       0 local_size_x
+// Dispatch:   x = ceil(count / local_size_x), grid-stride loop (the op splits y into bindable chunks).
+layout(local_size_x_id = 0) in;
+
+layout(binding = 0) uniform samplerBuffer X;
+layout(std430, binding = 1) writeonly buffer Y { float y[]; };
+
+layout(push_constant) uniform Push {
+  uint F, IH, IW, OH, OW, C;
+  float sy, sx;  // (in - 1) / (out - 1), computed on the host as torch does (area_pixel_compute_scale)
+  uint first, count;
+} pc;
+
+void main() {
+  const uint step = gl_NumWorkGroups.x * gl_WorkGroupSize.x;
+  for (uint j = gl_GlobalInvocationID.x; j < pc.count; j += step) {
+    const uint i = pc.first + j;
+    const uint c = i % pc.C;
+    const uint ox = (i / pc.C) % pc.OW;
+    const uint oy = (i / (pc.C * pc.OW)) % pc.OH;
+    const uint f = i / (pc.C * pc.OW * pc.OH);
+    const float fy = pc.sy * float(oy), fx = pc.sx * float(ox);
+    const uint y0 = min(uint(fy), pc.IH - 1u), x0 = min(uint(fx), pc.IW - 1u);
+    const uint y1 = min(y0 + 1u, pc.IH - 1u), x1 = min(x0 + 1u, pc.IW - 1u);
+    const float ly = fy - float(y0), lx = fx - float(x0);
+    const uint base = f * pc.IH * pc.IW;
+    const float v00 = texelFetch(X, int((base + y0 * pc.IW + x0) * pc.C + c)).x, v01 = texelFetch(X, int((base + y0 * pc.IW + x1) * pc.C + c)).x;
+    const float v10 = texelFetch(X, int((base + y1 * pc.IW + x0) * pc.C + c)).x, v11 = texelFetch(X, int((base + y1 * pc.IW + x1) * pc.C + c)).x;
+    // torch: h0lambda * (w0lambda * v00 + w1lambda * v01) + h1lambda * (w0lambda * v10 + w1lambda * v11)
+    y[j] = (1.0 - ly) * ((1.0 - lx) * v00 + lx * v01) + ly * ((1.0 - lx) * v10 + lx * v11);
+  }
+}
