@@ -22,5 +22,7 @@ add_library(vge_model STATIC
   aggregator.cpp
   heads/head_act.cpp
   heads/camera_head.cpp
+  heads/head_utils.cpp
+  heads/dpt_head.cpp
   vggt.cpp)
 target_link_libraries(vge_model PUBLIC vge_model_io vge_ops vge_io)

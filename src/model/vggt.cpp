@@ -5,15 +5,18 @@
 namespace vge::model {
 
 Vggt::Vggt(Weights& w, const VggtConfig& cfg, const HeadSet& heads) : cfg_(cfg), heads_(heads) {
-  if (heads.depth || heads.point || heads.track)
-    throw Error("the depth, point and track heads are not implemented yet; use --heads camera");
+  if (heads.track) throw Error("the track head is not implemented yet; choose --heads camera,depth,point");
   aggregator_ = std::make_unique<Aggregator>(w, cfg);
   if (heads.camera) camera_head_ = std::make_unique<CameraHead>(w, cfg.camera_head);
+  if (heads.depth) depth_head_ = std::make_unique<DptHead>(w, "depth_head", cfg.depth_head);
+  if (heads.point) point_head_ = std::make_unique<DptHead>(w, "point_head", cfg.point_head);
 }
 
 std::set<int64_t> Vggt::layers_needed() const {
   std::set<int64_t> keep;
   if (heads_.camera) keep.insert(cfg_.aggregator.depth - 1);
+  if (heads_.depth) keep.insert(cfg_.depth_head.intermediate_layer_idx.begin(), cfg_.depth_head.intermediate_layer_idx.end());
+  if (heads_.point) keep.insert(cfg_.point_head.intermediate_layer_idx.begin(), cfg_.point_head.intermediate_layer_idx.end());
   return keep;
 }
 
@@ -32,6 +35,18 @@ VggtOutputs Vggt::forward(Recorder& rec, const TensorView& images, Capture* capt
     out.pose_enc_list = camera_head_->forward(rec, agg.layers.at(cfg_.aggregator.depth - 1));
     out.pose_enc = out.pose_enc_list.back();
     if (progress) progress("camera_head", 1, 1);
+  }
+  if (depth_head_) {
+    DptOutputs d = depth_head_->forward(rec, agg, out.S, out.H, out.W, capture);
+    out.depth = std::move(d.preds);
+    out.depth_conf = std::move(d.conf);
+    if (progress) progress("depth_head", 1, 1);
+  }
+  if (point_head_) {
+    DptOutputs p = point_head_->forward(rec, agg, out.S, out.H, out.W, capture);
+    out.world_points = std::move(p.preds);
+    out.world_points_conf = std::move(p.conf);
+    if (progress) progress("point_head", 1, 1);
   }
   return out;
 }

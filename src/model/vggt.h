@@ -1,7 +1,7 @@
 #pragma once
 // vggt/models/vggt.py VGGT: the aggregator, then the requested heads.
-// Implemented so far: aggregator (with its DINOv2 patch embed) and camera head;
-// the DPT depth/point heads and the track head are next (see the model issue).
+// Implemented: aggregator (with its DINOv2 patch embed), camera head, depth and
+// point heads (DPT). The track head is next (see the model issue).
 #include <memory>
 #include <set>
 #include <vector>
@@ -9,6 +9,7 @@
 #include "model/aggregator.h"
 #include "model/config.h"
 #include "model/heads/camera_head.h"
+#include "model/heads/dpt_head.h"
 #include "model/weights.h"
 
 namespace vge::model {
@@ -17,6 +18,8 @@ struct VggtOutputs {
   int64_t S = 0, H = 0, W = 0;
   std::vector<std::vector<float>> pose_enc_list;  // camera head: iterations × [S, 9]
   std::vector<float> pose_enc;                    // the last of pose_enc_list
+  std::vector<float> depth, depth_conf;           // depth head: [S, H, W, 1], [S, H, W]
+  std::vector<float> world_points, world_points_conf;  // point head: [S, H, W, 3], [S, H, W]
 };
 
 class Vggt {
@@ -36,6 +39,7 @@ class Vggt {
   HeadSet heads_;
   std::unique_ptr<Aggregator> aggregator_;
   std::unique_ptr<CameraHead> camera_head_;
+  std::unique_ptr<DptHead> depth_head_, point_head_;
 };
 
 }  // namespace vge::model

@@ -41,6 +41,9 @@ double noise_floor(const std::string& name) {
       {"inter.aggregator.tokens.00", 6.65e-07},        {"inter.aggregator.tokens.01", 6.94e-07},
       {"inter.aggregator.tokens.02", 7.09e-07},        {"inter.aggregator.tokens.03", 6.71e-07},
       {"pose_enc", 4.84e-07},                          {"pose_enc_list", 4.84e-07},
+      {"inter.depth_head.fused_output_conv1", 6.35e-07}, {"inter.depth_head.raw_output_conv2", 3.13e-07},
+      {"inter.point_head.fused_output_conv1", 5.95e-07}, {"inter.point_head.raw_output_conv2", 2.71e-07},
+      {"depth", 9.27e-08}, {"depth_conf", 9.58e-08}, {"world_points", 2.65e-07}, {"world_points_conf", 9.03e-08},
   };
   return floors.at(name);
 }
@@ -78,8 +81,8 @@ class TinyA : public ::testing::Test {
     auto img = fx.inputs.to_f32("images");
     images_ = std::make_unique<Tensor>(Tensor::from_host(ctx, fx.inputs.info("images").shape, img.data(), "images"));
     capture_ = std::make_unique<model::Capture>(ctx);
-    model::HeadSet heads = model::HeadSet::none();
-    heads.camera = true;
+    model::HeadSet heads = model::HeadSet::all();
+    heads.track = false;
     model::Vggt vggt(*weights_, fx.cfg, heads);
     Recorder rec(ctx);
     out_ = vggt.forward(rec, *images_, capture_.get());
@@ -127,6 +130,32 @@ TEST_F(TinyA, CameraHeadPoseEncodings) {
   for (auto& it : out_.pose_enc_list) all.insert(all.end(), it.begin(), it.end());
   expect_matches_fixture(all, "pose_enc_list");
   expect_matches_fixture(out_.pose_enc, "pose_enc");
+}
+
+// NHWC capture [F, H, W, C] → the fixture's NCHW.
+std::vector<float> nchw(const model::Capture& cap, const std::string& name) {
+  const Tensor& t = cap.tensors().at(name);
+  const auto v = t.to_host(context());
+  const auto& s = t.shape();
+  std::vector<float> out(v.size());
+  for (int64_t f = 0; f < s[0]; ++f)
+    for (int64_t c = 0; c < s[3]; ++c)
+      for (int64_t i = 0; i < s[1] * s[2]; ++i) out[(f * s[3] + c) * s[1] * s[2] + i] = v[(f * s[1] * s[2] + i) * s[3] + c];
+  return out;
+}
+
+TEST_F(TinyA, DepthHeadInternalsAndOutputs) {
+  expect_matches_fixture(nchw(*capture_, "depth_head.fused_output_conv1@0"), "inter.depth_head.fused_output_conv1");
+  expect_matches_fixture(nchw(*capture_, "depth_head.raw@0"), "inter.depth_head.raw_output_conv2");
+  expect_matches_fixture(out_.depth, "depth");
+  expect_matches_fixture(out_.depth_conf, "depth_conf");
+}
+
+TEST_F(TinyA, PointHeadInternalsAndOutputs) {
+  expect_matches_fixture(nchw(*capture_, "point_head.fused_output_conv1@0"), "inter.point_head.fused_output_conv1");
+  expect_matches_fixture(nchw(*capture_, "point_head.raw@0"), "inter.point_head.raw_output_conv2");
+  expect_matches_fixture(out_.world_points, "world_points");
+  expect_matches_fixture(out_.world_points_conf, "world_points_conf");
 }
 
 }  // namespace
