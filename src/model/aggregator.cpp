@@ -13,13 +13,13 @@ Aggregator::Aggregator(Weights& w, const VggtConfig& cfg)
   const auto& a = cfg_;
   if (a.aa_block_size != 1 || a.aa_order != std::vector<std::string>{"frame", "global"})
     throw Error("aggregator: only aa_order [frame, global] with aa_block_size 1 is implemented (as VGGT-1B)");
-  const bool ls = a.init_values.has_value() && *a.init_values != 0.0;
-  for (int64_t i = 0; i < a.depth; ++i) {
-    frame_blocks_.push_back(Block::load(w, "aggregator.frame_blocks." + std::to_string(i), a.embed_dim, a.num_heads,
-                                        float(a.layernorm_eps), a.qk_norm, ls));
-    global_blocks_.push_back(Block::load(w, "aggregator.global_blocks." + std::to_string(i), a.embed_dim,
-                                         a.num_heads, float(a.layernorm_eps), a.qk_norm, ls));
-  }
+  if (a.depth < 1) throw Error("aggregator: depth must be at least 1");
+}
+
+Block Aggregator::block(const char* kind, int64_t i) const {
+  const bool ls = cfg_.init_values.has_value() && *cfg_.init_values != 0.0;
+  return Block::load(w_, std::string("aggregator.") + kind + "." + std::to_string(i), cfg_.embed_dim, cfg_.num_heads,
+                     float(cfg_.layernorm_eps), cfg_.qk_norm, ls);
 }
 
 AggregatorOutput Aggregator::forward(Recorder& rec, const TensorView& images, const std::set<int64_t>& keep,
@@ -71,15 +71,18 @@ AggregatorOutput Aggregator::forward(Recorder& rec, const TensorView& images, co
   out.tokens_per_frame = P;
   out.grid_h = gh;
   out.grid_w = gw;
-  BlockWorkspace ws(ctx, S * P, C, frame_blocks_.empty() ? 4 * C : frame_blocks_[0].mlp.fc1.out);
+  BlockWorkspace ws(ctx, S * P, C, int64_t(double(C) * cfg_.mlp_ratio));
   for (int64_t i = 0; i < cfg_.depth; ++i) {
     const bool kept = keep.count(i) != 0;
     Tensor entry = kept ? Tensor(ctx, {S, P, 2 * C}, DType::F32, "aggregator.output." + std::to_string(i)) : Tensor();
-    frame_blocks_[i].forward(rec, tokens.view(), ws, use_rope ? &rope : nullptr);  // batches = frames
+    const Block frame = block("frame_blocks", i), global = block("global_blocks", i);
+    frame.forward(rec, tokens.view(), ws, use_rope ? &rope : nullptr);  // batches = frames
     if (kept) ops::copy_rows(rec, tokens, 0, C, entry, 0, 2 * C, S * P, C);
-    global_blocks_[i].forward(rec, tokens.view().reshaped({1, S * P, C}), ws, use_rope ? &rope : nullptr);
+    global.forward(rec, tokens.view().reshaped({1, S * P, C}), ws, use_rope ? &rope : nullptr);
     if (kept) ops::copy_rows(rec, tokens, 0, C, entry, C, 2 * C, S * P, C);
     rec.run();
+    w_.done_with("aggregator.frame_blocks." + std::to_string(i) + ".");
+    w_.done_with("aggregator.global_blocks." + std::to_string(i) + ".");
     if (kept) {
       if (capture) {
         char name[64];

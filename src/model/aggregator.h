@@ -42,7 +42,8 @@ class Aggregator {
   Weights& w_;
   AggregatorConfig cfg_;
   DinoVisionTransformer patch_embed_;
-  std::vector<Block> frame_blocks_, global_blocks_;
+  // Blocks are built when they run (their weights streamed in when Weights::streaming()).
+  Block block(const char* kind, int64_t i) const;
 };
 
 }  // namespace vge::model

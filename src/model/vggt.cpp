@@ -4,12 +4,8 @@
 
 namespace vge::model {
 
-Vggt::Vggt(Weights& w, const VggtConfig& cfg, const HeadSet& heads) : cfg_(cfg), heads_(heads) {
+Vggt::Vggt(Weights& w, const VggtConfig& cfg, const HeadSet& heads) : w_(w), cfg_(cfg), heads_(heads) {
   if (heads.track) throw Error("the track head is not implemented yet; choose --heads camera,depth,point");
-  aggregator_ = std::make_unique<Aggregator>(w, cfg);
-  if (heads.camera) camera_head_ = std::make_unique<CameraHead>(w, cfg.camera_head);
-  if (heads.depth) depth_head_ = std::make_unique<DptHead>(w, "depth_head", cfg.depth_head);
-  if (heads.point) point_head_ = std::make_unique<DptHead>(w, "point_head", cfg.point_head);
 }
 
 std::set<int64_t> Vggt::layers_needed() const {
@@ -30,22 +26,26 @@ VggtOutputs Vggt::forward(Recorder& rec, const TensorView& images, Capture* capt
   std::set<int64_t> keep = layers_needed();
   if (capture)
     for (int64_t i = 0; i < cfg_.aggregator.depth; ++i) keep.insert(i);
-  AggregatorOutput agg = aggregator_->forward(rec, images, keep, capture, progress);
-  if (camera_head_) {
-    out.pose_enc_list = camera_head_->forward(rec, agg.layers.at(cfg_.aggregator.depth - 1));
+  AggregatorOutput agg = Aggregator(w_, cfg_).forward(rec, images, keep, capture, progress);
+  w_.done_with("aggregator.");
+  if (heads_.camera) {
+    out.pose_enc_list = CameraHead(w_, cfg_.camera_head).forward(rec, agg.layers.at(cfg_.aggregator.depth - 1));
     out.pose_enc = out.pose_enc_list.back();
+    w_.done_with("camera_head.");
     if (progress) progress("camera_head", 1, 1);
   }
-  if (depth_head_) {
-    DptOutputs d = depth_head_->forward(rec, agg, out.S, out.H, out.W, capture);
+  if (heads_.depth) {
+    DptOutputs d = DptHead(w_, "depth_head", cfg_.depth_head).forward(rec, agg, out.S, out.H, out.W, capture);
     out.depth = std::move(d.preds);
     out.depth_conf = std::move(d.conf);
+    w_.done_with("depth_head.");
     if (progress) progress("depth_head", 1, 1);
   }
-  if (point_head_) {
-    DptOutputs p = point_head_->forward(rec, agg, out.S, out.H, out.W, capture);
+  if (heads_.point) {
+    DptOutputs p = DptHead(w_, "point_head", cfg_.point_head).forward(rec, agg, out.S, out.H, out.W, capture);
     out.world_points = std::move(p.preds);
     out.world_points_conf = std::move(p.conf);
+    w_.done_with("point_head.");
     if (progress) progress("point_head", 1, 1);
   }
   return out;

@@ -2,7 +2,6 @@
 // vggt/models/vggt.py VGGT: the aggregator, then the requested heads.
 // Implemented: aggregator (with its DINOv2 patch embed), camera head, depth and
 // point heads (DPT). The track head is next (see the model issue).
-#include <memory>
 #include <set>
 #include <vector>
 
@@ -35,11 +34,11 @@ class Vggt {
   std::set<int64_t> layers_needed() const;
 
  private:
+  // Modules are built in forward(): with streaming weights each one's tensors are
+  // uploaded just before it runs and released right after.
+  Weights& w_;
   VggtConfig cfg_;
   HeadSet heads_;
-  std::unique_ptr<Aggregator> aggregator_;
-  std::unique_ptr<CameraHead> camera_head_;
-  std::unique_ptr<DptHead> depth_head_, point_head_;
 };
 
 }  // namespace vge::model

@@ -4,7 +4,11 @@
 
 namespace vge::model {
 
-Weights::Weights(Context& ctx, std::shared_ptr<const io::SafetensorsFile> file) : ctx_(ctx), file_(std::move(file)) {}
+Weights::Weights(Context& ctx, std::shared_ptr<const io::SafetensorsFile> file) : ctx_(ctx), file_(std::move(file)) {
+  uint64_t fp32_bytes = 0;
+  for (const auto& name : file_->names()) fp32_bytes += uint64_t(file_->info(name).numel()) * 4;
+  streaming_ = fp32_bytes > ctx_.allocator().stats().budget / 2;
+}
 
 Shape Weights::shape(const std::string& name) const {
   const auto* info = file_->find(name);

@@ -33,6 +33,17 @@ class Weights {
 
   // Drops cached device tensors whose name starts with `prefix` (memory-lean inference).
   void release(const std::string& prefix);
+
+  // Streaming: modules load their weights just before they run and release them
+  // after, so device memory holds one block's weights at a time (how VGGT-1B's 5 GB
+  // of fp32 weights run inside lavapipe's 2 GiB heap). Resident: everything stays.
+  // Default: streaming when the checkpoint (as fp32) would take over half the budget.
+  bool streaming() const { return streaming_; }
+  void set_streaming(bool on) { streaming_ = on; }
+  // After a module ran: release its weights when streaming.
+  void done_with(const std::string& prefix) {
+    if (streaming_) release(prefix);
+  }
   size_t device_bytes() const;
   const io::SafetensorsFile& file() const { return *file_; }
 
@@ -40,6 +51,7 @@ class Weights {
   Context& ctx_;
   std::shared_ptr<const io::SafetensorsFile> file_;
   std::map<std::string, Tensor> cache_;
+  bool streaming_ = false;
 };
 
 }  // namespace vge::model

@@ -158,5 +158,21 @@ TEST_F(TinyA, PointHeadInternalsAndOutputs) {
   expect_matches_fixture(out_.world_points_conf, "world_points_conf");
 }
 
+TEST_F(TinyA, StreamedWeightsGiveIdenticalOutputs) {
+  // Weight streaming (upload per module, release after) must not change a single bit.
+  Context& ctx = context();
+  model::Weights streamed(ctx, fixture().weights);
+  streamed.set_streaming(true);
+  model::HeadSet heads = model::HeadSet::all();
+  heads.track = false;
+  model::Vggt vggt(streamed, fixture().cfg, heads);
+  Recorder rec(ctx);
+  const auto out = vggt.forward(rec, *images_);
+  EXPECT_EQ(out.pose_enc, out_.pose_enc);
+  EXPECT_EQ(out.depth, out_.depth);
+  EXPECT_EQ(out.world_points_conf, out_.world_points_conf);
+  EXPECT_LT(streamed.device_bytes(), weights_->device_bytes() / 4) << "streaming left the weights resident";
+}
+
 }  // namespace
 }  // namespace vge::test

@@ -18,10 +18,6 @@ DinoVisionTransformer::DinoVisionTransformer(Weights& w, const std::string& pref
   patch_proj_.bias = &w.get(prefix + ".patch_embed.proj.bias", {C});
   patch_proj_.in = 3 * ps * ps;
   patch_proj_.out = C;
-  const bool ls = cfg.init_values.has_value() && *cfg.init_values != 0.0;
-  for (int64_t i = 0; i < cfg.depth; ++i)
-    blocks_.push_back(Block::load(w, prefix + ".blocks." + std::to_string(i), C, cfg.num_heads,
-                                  float(cfg.layernorm_eps), cfg.qk_norm, ls));
   norm_ = LayerNorm::load(w, prefix + ".norm", float(cfg.layernorm_eps));
 }
 
@@ -68,10 +64,14 @@ Tensor DinoVisionTransformer::forward(Recorder& rec, const TensorView& images, C
   col = Tensor();
   patches = Tensor();
 
-  BlockWorkspace ws(ctx, F * T, C, blocks_.empty() ? 4 * C : blocks_[0].mlp.fc1.out);
-  for (auto& b : blocks_) {
+  BlockWorkspace ws(ctx, F * T, C, int64_t(double(C) * cfg_.mlp_ratio));
+  const bool ls = cfg_.init_values.has_value() && *cfg_.init_values != 0.0;
+  for (int64_t i = 0; i < cfg_.depth; ++i) {
+    const std::string p = prefix_ + ".blocks." + std::to_string(i);
+    const Block b = Block::load(w_, p, C, cfg_.num_heads, float(cfg_.layernorm_eps), cfg_.qk_norm, ls);
     b.forward(rec, x, ws, nullptr);
     rec.run();  // one submission per block: progress and bounded command buffers
+    w_.done_with(p + ".");
   }
   if (capture) capture->keep(rec, "inter.dino.x_prenorm", x, {F, T, C});
   norm_.forward(rec, x, x);

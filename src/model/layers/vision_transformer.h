@@ -36,7 +36,6 @@ class DinoVisionTransformer {
   std::string prefix_;
   DinoConfig cfg_;
   Linear patch_proj_;  // patch_embed.proj (Conv2d weight viewed as [C, 3*ps*ps])
-  std::vector<Block> blocks_;
   LayerNorm norm_;
 };
 
