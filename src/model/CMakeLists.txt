@@ -24,5 +24,6 @@ add_library(vge_model STATIC
   heads/camera_head.cpp
   heads/head_utils.cpp
   heads/dpt_head.cpp
+  geometry.cpp
   vggt.cpp)
 target_link_libraries(vge_model PUBLIC vge_model_io vge_ops vge_io)
