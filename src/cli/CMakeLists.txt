@@ -6,11 +6,18 @@ add_executable(vggt-edge
   bench_attention.cpp
   cmd_selfcheck.cpp
   # --- evaluation issue ---
+  cmd_eval.cpp
+  cmd_sweep.cpp
   # --- selection issue ---
+  cmd_select.cpp
+  bench_kcenter.cpp
   # --- model issue ---
+  cmd_infer.cpp
 )
 target_include_directories(vggt-edge PRIVATE ${PROJECT_SOURCE_DIR}/src)
 find_package(BLAS REQUIRED)  # OpenBLAS: the CPU reference of `bench gemm`
-target_link_libraries(vggt-edge PRIVATE vge_ops vge_ops_ref CLI11::CLI11 Eigen3::Eigen OpenMP::OpenMP_CXX ${BLAS_LIBRARIES})
+target_link_libraries(vggt-edge PRIVATE vge_model vge_ops vge_ops_ref CLI11::CLI11 Eigen3::Eigen OpenMP::OpenMP_CXX ${BLAS_LIBRARIES})
 # The program lives at build/vggt-edge (the README's path), not build/src/cli/.
 set_target_properties(vggt-edge PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})
+target_link_libraries(vggt-edge PRIVATE vge_select)  # selection issue: `select`, `bench kcenter`
+target_link_libraries(vggt-edge PRIVATE vge_eval)  # evaluation issue: `eval`, `sweep`

@@ -9,7 +9,12 @@ void add_info_command(CLI::App& app);
 void add_bench_command(CLI::App& app);
 void add_selfcheck_command(CLI::App& app);
 // --- evaluation issue ---
+void add_eval_command(CLI::App& app);
+void add_sweep_command(CLI::App& app);
 // --- selection issue ---
+void add_select_command(CLI::App& app);
+void add_bench_kcenter(CLI::App* bench);  // `bench kcenter`, registered by add_bench_command
 // --- model issue ---
+void add_infer_command(CLI::App& app);
 
 }  // namespace vge::cli

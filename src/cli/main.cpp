@@ -16,8 +16,12 @@ int main(int argc, char** argv) {
   vge::cli::add_bench_command(app);
   vge::cli::add_selfcheck_command(app);
   // --- evaluation issue ---
+  vge::cli::add_eval_command(app);
+  vge::cli::add_sweep_command(app);
   // --- selection issue ---
+  vge::cli::add_select_command(app);
   // --- model issue ---
+  vge::cli::add_infer_command(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

@@ -1,0 +1,117 @@
+// `vggt-edge infer --weights W [--config C] --inputs I --out O [--heads ...]`: raw
+// tensors in and out under the golden fixtures' names, so anyone can compare the
+// engine with the official PyTorch code on any input.
+//   in:  images [S, 3, H, W] float in [0, 1]   (query_points [N, 2]: track head, not yet)
+//   out: pose_enc [1, S, 9], pose_enc_list [iters, 1, S, 9], depth [1, S, H, W, 1],
+//        depth_conf [1, S, H, W], world_points [1, S, H, W, 3], world_points_conf [1, S, H, W]
+#include <unistd.h>
+
+#include <chrono>
+#include <cstdio>
+#include <iostream>
+#include <memory>
+#include <nlohmann/json.hpp>
+
+#include "cli/commands.h"
+#include "io/safetensors.h"
+#include "io/safetensors_writer.h"
+#include "model/config.h"
+#include "model/vggt.h"
+#include "runtime/context.h"
+#include "runtime/vk_check.h"
+
+namespace vge::cli {
+
+namespace {
+
+struct InferArgs {
+  std::string weights, config, inputs, out, heads = "camera,depth,point";
+  bool overwrite = false, json = false, quiet = false;
+};
+
+void infer(const InferArgs& a) {
+  const auto t0 = std::chrono::steady_clock::now();
+  model::VggtConfig cfg = a.config.empty() ? model::vggt_1b_config() : model::load_config(a.config);
+  const model::HeadSet heads = model::parse_heads(a.heads);
+  auto weights_file = std::make_shared<io::SafetensorsFile>(a.weights);
+  io::SafetensorsFile inputs(a.inputs);
+  if (!inputs.contains("images")) throw Error(a.inputs + ": no tensor 'images' ([S, 3, H, W] float in [0, 1])");
+  const Shape ishape = inputs.info("images").shape;
+  if (ishape.size() != 4 || ishape[1] != 3)
+    throw Error(a.inputs + ": images: got " + shape_string(ishape) + ", expected [S, 3, H, W]");
+  if (!a.overwrite && std::filesystem::exists(a.out))
+    throw Error(a.out + ": already exists (pass --overwrite to replace it)");
+
+  Context ctx;
+  model::Weights weights(ctx, weights_file);
+  const auto images_host = inputs.to_f32("images");
+  Tensor images = Tensor::from_host(ctx, ishape, images_host.data(), "images");
+  model::Vggt vggt(weights, cfg, heads);
+  Recorder rec(ctx);
+  const bool tty = !a.quiet && !a.json && isatty(fileno(stderr));
+  model::Progress progress = [&](const std::string& stage, int64_t done, int64_t total) {
+    if (tty) std::fprintf(stderr, "\r%-12s %lld/%lld", stage.c_str(), (long long)done, (long long)total);
+    if (tty && done == total) std::fprintf(stderr, "\n");
+  };
+  ctx.allocator().reset_peak();
+  const model::VggtOutputs o = vggt.forward(rec, images, nullptr, progress);
+  const int64_t S = o.S, H = o.H, W = o.W;
+
+  std::vector<io::TensorDecl> decls;
+  std::vector<std::pair<std::string, const std::vector<float>*>> data;
+  std::vector<float> list;
+  if (heads.camera) {
+    for (auto& it : o.pose_enc_list) list.insert(list.end(), it.begin(), it.end());
+    decls.push_back({"pose_enc", DType::F32, {1, S, 9}});
+    data.emplace_back("pose_enc", &o.pose_enc);
+    decls.push_back({"pose_enc_list", DType::F32, {int64_t(o.pose_enc_list.size()), 1, S, 9}});
+    data.emplace_back("pose_enc_list", &list);
+  }
+  if (heads.depth) {
+    decls.push_back({"depth", DType::F32, {1, S, H, W, 1}});
+    data.emplace_back("depth", &o.depth);
+    decls.push_back({"depth_conf", DType::F32, {1, S, H, W}});
+    data.emplace_back("depth_conf", &o.depth_conf);
+  }
+  if (heads.point) {
+    decls.push_back({"world_points", DType::F32, {1, S, H, W, 3}});
+    data.emplace_back("world_points", &o.world_points);
+    decls.push_back({"world_points_conf", DType::F32, {1, S, H, W}});
+    data.emplace_back("world_points_conf", &o.world_points_conf);
+  }
+  io::SafetensorsWriter writer(a.out, decls, {{"producer", "vggt-edge infer"}, {"heads", heads.to_string()}},
+                               a.overwrite);
+  for (auto& [name, values] : data) writer.write_f32(name, *values);
+  writer.commit();
+
+  const double secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  if (a.json)
+    std::cout << nlohmann::json{{"out", a.out}, {"frames", S}, {"height", H}, {"width", W}, {"heads", heads.to_string()},
+                                {"device", ctx.caps().name}, {"seconds", secs},
+                                {"peak_device_bytes", ctx.allocator().stats().peak_in_use},
+                                {"peak_device_reserved_bytes", ctx.allocator().stats().peak_reserved},
+                                {"weights_streamed", weights.streaming()}}
+                     .dump(2)
+              << "\n";
+  else if (!a.quiet && tty)
+    std::fprintf(stderr, "wrote %s (%lld frames %lldx%lld, %.1f s)\n", a.out.c_str(), (long long)S, (long long)W,
+                 (long long)H, secs);
+}
+
+}  // namespace
+
+void add_infer_command(CLI::App& app) {
+  auto a = std::make_shared<InferArgs>();
+  auto* cmd = app.add_subcommand("infer", "Run VGGT on raw tensors (fixture format) and write raw outputs");
+  cmd->add_option("--weights", a->weights, "checkpoint (.safetensors, official tensor names)")->required()->check(CLI::ExistingFile);
+  cmd->add_option("--config", a->config, "model config.json (golden-fixture format); default VGGT-1B")->check(CLI::ExistingFile);
+  cmd->add_option("--inputs", a->inputs, "safetensors with images [S, 3, H, W] in [0, 1]")->required()->check(CLI::ExistingFile);
+  cmd->add_option("--out", a->out, "output .safetensors")->required();
+  cmd->add_option("--heads", a->heads, "comma list of camera, depth, point (track: not yet)");
+  cmd->add_flag("--overwrite", a->overwrite, "replace an existing output file");
+  cmd->add_flag("--json", a->json, "print a machine-readable summary");
+  cmd->add_flag("-q,--quiet", a->quiet, "no progress output");
+  cmd->callback([a] { infer(*a); });
+}
+
+}  // namespace vge::cli
