@@ -57,6 +57,8 @@ vge_add_test(test_select select/test_sampling.cpp select/test_kmeans.cpp select/
              select/test_frames.cpp select/test_select.cpp ops/test_kcenter.cpp)
 target_link_libraries(test_select PRIVATE vge_select)
 # --- model issue tests ---
+vge_add_test(test_preprocess io/test_preprocess.cpp)
+target_link_libraries(test_preprocess PRIVATE vge_io)
 vge_add_test(test_model_forward model/test_forward_tiny_a.cpp model/test_geometry.cpp)
 target_link_libraries(test_model_forward PRIVATE vge_model)
 vge_add_test(test_safetensors io/test_safetensors.cpp io/test_safetensors_writer.cpp io/test_safetensors_dtype.cpp

@@ -16,7 +16,10 @@ add_library(vge_io STATIC
   depth_export_png.cpp
   depth_export_pfm.cpp
   # --- frame sources: folders, videos, lists (selection issue) ---
+  frames.cpp
   # --- safetensors and checkpoints (model issue) ---
+  pil_resize.cpp
+  preprocess.cpp
   safetensors.cpp
   safetensors_writer.cpp
 )
