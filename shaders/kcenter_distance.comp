@@ -8,8 +8,8 @@
 // All k steps run in ONE submission (k + 1 dispatches, no host round trip): dispatch t first
 // reduces the per-workgroup (max, argmax) partials written by dispatch t-1 to find c_t, then
 // updates the running minimum against c_t and writes its own partials. Every workgroup does the
-// same tiny reduction of G partials redundantly (G <= 256), so no extra dispatch or atomics are
-// needed. Partials are double-buffered by t's parity: dispatch t reads half (t-1)&1 while other
+// same tiny reduction of G partials redundantly (G <= 64 by default), so no extra dispatch or
+// atomics are needed. Partials are double-buffered by t's parity: dispatch t reads half (t-1)&1 while other
 // workgroups write half t&1 (the recorder's barrier separates dispatch t from t+1).
 // Chosen frames get min_dist = -1: they never win the argmax again, so the k centres are
 // distinct even when frames are duplicates (all-zero distances).

@@ -4,6 +4,7 @@ add_executable(vggt-edge
   cmd_info.cpp
   cmd_bench.cpp
   bench_attention.cpp
+  bench_model.cpp
   cmd_selfcheck.cpp
   # --- evaluation issue ---
   cmd_eval.cpp

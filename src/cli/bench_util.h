@@ -14,6 +14,7 @@ namespace vge::cli {
 
 // `bench` sub-subcommands living in their own files (registered by cmd_bench.cpp).
 void add_bench_attention(CLI::App* bench);
+void add_bench_model(CLI::App* bench);
 
 inline double median(std::vector<double> v) {
   if (v.empty()) return 0;

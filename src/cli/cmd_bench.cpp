@@ -137,6 +137,8 @@ void add_bench_command(CLI::App& app) {
   gemm->add_flag("--json", g->json, "machine-readable output");
   gemm->callback([g] { bench_gemm(*g); });
   add_bench_attention(bench);
+  add_bench_model(bench);
+  add_bench_kcenter(bench);
 }
 
 }  // namespace vge::cli

@@ -1,7 +1,7 @@
 #pragma once
 // Depth map exports:
 //  * 16-bit PNG in millimetres: value = round(depth_m * 1000), 0 = no depth
-//    (non-finite, <= 0, or beyond 65.535 m). The scale is recorded inside the
+//    (non-finite, <= 0, under 0.5 mm or beyond 65.535 m). The scale is recorded inside the
 //    file in a PNG tEXt chunk "depth_scale" = "1000" (units per metre), so a
 //    reader never has to guess it (TUM's own depth PNGs use 5000 and say so only
 //    in their documentation).
@@ -21,7 +21,7 @@ constexpr const char* kDepthScaleKeyword = "depth_scale";
 struct DepthPngReport {
   size_t valid = 0;         // pixels written with a depth
   size_t invalid = 0;       // non-finite or <= 0: written as 0
-  size_t out_of_range = 0;  // beyond 65.535 m: written as 0
+  size_t out_of_range = 0;  // under 0.5 mm or beyond 65.535 m: written as 0
 };
 
 // Atomic write; throws vge::Error when depth is not a non-empty CV_32FC1 matrix.

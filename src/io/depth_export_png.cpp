@@ -65,7 +65,7 @@ DepthPngReport write_depth_png_mm(const std::filesystem::path& file, const cv::M
       const double v = std::round(double(d) * kDepthPngUnitsPerMetre);
       uint16_t out = 0;
       if (!std::isfinite(d) || d <= 0) ++report.invalid;
-      else if (v > 65535.0) ++report.out_of_range;
+      else if (v > 65535.0 || v < 1.0) ++report.out_of_range;  // 0 would read as "no depth"
       else { out = uint16_t(v); ++report.valid; }
       mm.at<uint16_t>(y, x) = out;
     }

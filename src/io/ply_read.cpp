@@ -69,8 +69,12 @@ PointCloud read_ply(const std::filesystem::path& file) {
       ls >> format;
     } else if (word == "element") {
       std::string name;
-      ls >> name >> vertices;
-      if (++element == 1 && name != "vertex") fail("first PLY element is '" + name + "', expected 'vertex'");
+      size_t count = 0;
+      ls >> name >> count;
+      if (++element == 1) {
+        if (name != "vertex") fail("first PLY element is '" + name + "', expected 'vertex'");
+        vertices = count;
+      }
     } else if (word == "property" && element == 1) {
       std::string type, name;
       ls >> type >> name;

@@ -262,6 +262,17 @@ std::span<const std::byte> SafetensorsFile::data(std::string_view name) const {
   return {data_ + t.begin, size_t(t.bytes())};
 }
 
+void SafetensorsFile::drop_pages(std::string_view name) const {
+  const TensorInfo& t = info(name);
+  if (t.bytes() == 0) return;
+  // Whole pages covering the tensor: a neighbour's page dropped too is only re-read
+  // from the file (the mapping is private and never written).
+  const uintptr_t page = uintptr_t(::sysconf(_SC_PAGESIZE));
+  const uintptr_t first = uintptr_t(data_ + t.begin) / page * page;
+  const uintptr_t last = (uintptr_t(data_ + t.end) + page - 1) / page * page;
+  ::madvise(reinterpret_cast<void*>(first), last - first, MADV_DONTNEED);  // advice: failure is harmless
+}
+
 std::vector<float> SafetensorsFile::to_f32(std::string_view name) const {
   std::vector<float> out(size_t(info(name).numel()));
   read_f32(name, out);

@@ -75,6 +75,12 @@ class SafetensorsFile {
   // Not aligned beyond what the writer chose (Python's safetensors: 8-byte data start).
   std::span<const std::byte> data(std::string_view name) const;
 
+  // The tensor's bytes are no longer needed in memory (e.g. uploaded to the device):
+  // the kernel may drop its pages from this process's resident set. A later data()
+  // still works; the bytes are read from the file again. Without this, reading the
+  // whole 5 GB checkpoint through the mapping shows as 5 GB of RSS (page cache).
+  void drop_pages(std::string_view name) const;
+
   // Values as float32: F32 copied, F16/BF16 widened exactly, F64 rounded to nearest.
   std::vector<float> to_f32(std::string_view name) const;
   // Same into a caller's buffer of exactly numel floats (bounded memory for big tensors).

@@ -1,5 +1,7 @@
 #include "model/vggt.h"
 
+#include <chrono>
+
 #include "runtime/vk_check.h"
 
 namespace vge::model {
@@ -26,12 +28,26 @@ VggtOutputs Vggt::forward(Recorder& rec, const TensorView& images, Capture* capt
   std::set<int64_t> keep = layers_needed();
   if (capture)
     for (int64_t i = 0; i < cfg_.aggregator.depth; ++i) keep.insert(i);
-  AggregatorOutput agg = Aggregator(w_, cfg_).forward(rec, images, keep, capture, progress);
+  using Clock = std::chrono::steady_clock;
+  auto mark = Clock::now();
+  auto lap = [&](const std::string& stage) {
+    const auto now = Clock::now();
+    out.stage_seconds.emplace_back(stage, std::chrono::duration<double>(now - mark).count());
+    mark = now;
+  };
+  // The aggregator reports the end of its DINO patch embed through progress: split the time there.
+  const Progress timed = [&](const std::string& stage, int64_t done, int64_t total) {
+    if (stage == "patch_embed" && done == total) lap("patch_embed");
+    if (progress) progress(stage, done, total);
+  };
+  AggregatorOutput agg = Aggregator(w_, cfg_).forward(rec, images, keep, capture, timed);
   w_.done_with("aggregator.");
+  lap("aggregator");
   if (heads_.camera) {
     out.pose_enc_list = CameraHead(w_, cfg_.camera_head).forward(rec, agg.layers.at(cfg_.aggregator.depth - 1));
     out.pose_enc = out.pose_enc_list.back();
     w_.done_with("camera_head.");
+    lap("camera_head");
     if (progress) progress("camera_head", 1, 1);
   }
   if (heads_.depth) {
@@ -39,6 +55,7 @@ VggtOutputs Vggt::forward(Recorder& rec, const TensorView& images, Capture* capt
     out.depth = std::move(d.preds);
     out.depth_conf = std::move(d.conf);
     w_.done_with("depth_head.");
+    lap("depth_head");
     if (progress) progress("depth_head", 1, 1);
   }
   if (heads_.point) {
@@ -46,6 +63,7 @@ VggtOutputs Vggt::forward(Recorder& rec, const TensorView& images, Capture* capt
     out.world_points = std::move(p.preds);
     out.world_points_conf = std::move(p.conf);
     w_.done_with("point_head.");
+    lap("point_head");
     if (progress) progress("point_head", 1, 1);
   }
   return out;

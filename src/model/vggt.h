@@ -19,6 +19,7 @@ struct VggtOutputs {
   std::vector<float> pose_enc;                    // the last of pose_enc_list
   std::vector<float> depth, depth_conf;           // depth head: [S, H, W, 1], [S, H, W]
   std::vector<float> world_points, world_points_conf;  // point head: [S, H, W, 3], [S, H, W]
+  std::vector<std::pair<std::string, double>> stage_seconds;  // wall time per module, in order
 };
 
 class Vggt {

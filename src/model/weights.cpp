@@ -26,11 +26,12 @@ const Tensor& Weights::get(const std::string& name, const Shape& expected) {
   const auto& info = file_->info(name);
   if (info.dtype == DType::F32) {
     auto bytes = file_->data(name);
-    t.upload(ctx_, bytes.data(), bytes.size());  // zero-copy source: straight from the mmap
+    t.upload(ctx_, bytes.data(), bytes.size());  // one copy: from the mmap into device memory
   } else {
     auto f = file_->to_f32(name);
     t.upload(ctx_, f.data(), f.size() * 4);
   }
+  file_->drop_pages(name);  // the mapping's pages are not needed once uploaded (host RSS)
   return cache_.emplace(name, std::move(t)).first->second;
 }
 

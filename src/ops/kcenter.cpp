@@ -1,6 +1,8 @@
 #include "ops/kcenter.h"
 
 #include <cmath>
+#include <cstdio>
+#include <cstdlib>
 #include <cstring>
 
 #include "ops/common.h"
@@ -18,10 +20,19 @@ uint64_t texels(int64_t n, int64_t d) { return uint64_t(n) * uint64_t(use_vec4(d
 
 KCenterGeometry kcenter_geometry(const Context& ctx, int64_t n) {
   KCenterGeometry g;
-  g.rows = std::min<uint32_t>(4, subgroup_width(ctx));
-  // At least two blocks per workgroup (fewer dispatch-level partials), and no more than
-  // kMaxGroups workgroups so the per-step re-reduction of partials stays negligible.
-  const uint64_t per_group = std::max<uint64_t>(2 * g.rows, (uint64_t(n) + g.kMaxGroups - 1) / g.kMaxGroups);
+  const uint32_t S = subgroup_width(ctx);
+  if (const char* env = std::getenv("VGGT_EDGE_KCENTER_SPLIT")) {
+    unsigned r = 0, m = 0;
+    if (std::sscanf(env, "%ux%u", &r, &m) != 2 || r < 1 || r > S || m < 1)
+      throw Error(std::string("VGGT_EDGE_KCENTER_SPLIT=") + env + ": expected ROWSxGROUPS with 1 <= ROWS <= " +
+                  std::to_string(S) + ", e.g. 8x64");
+    g.rows = r;
+    g.max_groups = m;
+  }
+  g.rows = std::min(g.rows, S);  // lane j owns row j of a block
+  // At least four blocks per workgroup, and at most max_groups workgroups (a handful per
+  // CPU thread on llvmpipe; the partials every workgroup re-reduces stay few).
+  const uint64_t per_group = std::max<uint64_t>(4 * g.rows, (uint64_t(n) + g.max_groups - 1) / g.max_groups);
   g.rows_per_group = static_cast<uint32_t>((per_group + g.rows - 1) / g.rows * g.rows);
   g.groups = std::max<uint32_t>(1, ceil_div(uint64_t(n), g.rows_per_group));
   return g;

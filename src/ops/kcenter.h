@@ -21,12 +21,14 @@ struct KCenterPush {
 };
 static_assert(sizeof(KCenterPush) <= 128);
 
-// Work split for N rows on this device (also sizes the partials scratch).
+// Work split for N rows on this device (also sizes the partials scratch). Chosen from
+// the subgroup size unless VGGT_EDGE_KCENTER_SPLIT=ROWSxGROUPS overrides the register
+// block and the workgroup cap (benchmarks, experiments).
 struct KCenterGeometry {
-  uint32_t rows = 4;            // spec constant ROWS: rows per register block (<= subgroup size)
-  uint32_t rows_per_group = 0;  // multiple of rows
-  uint32_t groups = 0;          // ceil(N / rows_per_group) <= kMaxGroups
-  static constexpr uint32_t kMaxGroups = 256;  // each step re-reduces all partials: keep it small
+  uint32_t rows = 8;            // spec constant ROWS: rows per register block (<= subgroup size)
+  uint32_t max_groups = 64;     // every step re-reduces all partials in every workgroup: keep it small
+  uint32_t rows_per_group = 0;  // contiguous rows per workgroup, a multiple of rows
+  uint32_t groups = 0;          // ceil(N / rows_per_group) <= max_groups
 };
 KCenterGeometry kcenter_geometry(const Context& ctx, int64_t n);
 
@@ -58,8 +60,8 @@ struct FarthestFirstGpu {
 // Reads back the results of a run recorded by record_farthest_first.
 FarthestFirstGpu read_farthest_first(Context& ctx, const KCenterOutputs& out, int64_t k);
 
-// Largest N*D the kernel binds at once (the texel-buffer and storage-range limits); callers
-// with more data use the CPU traversal.
+// Whether x [n, d] fits one binding (the texel-buffer and storage-range limits: 128 MiB,
+// e.g. 32k frames of 1024-d, on lavapipe); callers with more data use the CPU traversal.
 bool kcenter_fits(const Context& ctx, int64_t n, int64_t d);
 
 }  // namespace vge::ops

@@ -1,6 +1,7 @@
 #include "runtime/recorder.h"
 
 #include <algorithm>
+#include <chrono>
 
 #include "runtime/context.h"
 #include "runtime/vk_check.h"
@@ -205,6 +206,8 @@ void Recorder::run() {
   si.commandBufferCount = 1;
   si.pCommandBuffers = &cb_;
   VGE_VK_CHECK(vkResetFences(ctx_.device(), 1, &fence_));
+  const double submit_us =
+      std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now().time_since_epoch()).count();
   VGE_VK_CHECK(vkQueueSubmit(ctx_.queue(), 1, &si, fence_));
   VGE_VK_CHECK(vkWaitForFences(ctx_.device(), 1, &fence_, VK_TRUE, UINT64_MAX));
 
@@ -221,13 +224,18 @@ void Recorder::run() {
     const uint32_t bits = ctx_.caps().timestamp_valid_bits;
     const uint64_t mask = bits >= 64 ? ~0ull : ((1ull << bits) - 1);
     auto delta = [&](uint64_t a, uint64_t b) { return double((b - a) & mask) * period_us; };
-    for (size_t i = 0; i < pending_.size(); ++i)
+    for (size_t i = 0; i < pending_.size(); ++i) {
       pending_[i].gpu_us = delta(ts[2 * i], ts[2 * i + 1]);
+      pending_[i].gpu_begin_us = double(ts[2 * i] & mask) * period_us;
+      pending_[i].gpu_end_us = double(ts[2 * i + 1] & mask) * period_us;
+    }
     span_us_ = delta(ts.front(), ts.back());
   }
+  for (auto& r : pending_) r.host_submit_us = submit_us;
   queries_used_ = 0;
   release_transients();
   held_.clear();
+  if (keep_history_) history_.insert(history_.end(), pending_.begin(), pending_.end());
   done_ = std::move(pending_);
   pending_.clear();
 }

@@ -42,7 +42,10 @@ struct DispatchInfo {
 struct DispatchRecord {
   DispatchInfo info;
   Groups groups;
-  double gpu_us = -1;  // from timestamps after run(); -1 when unavailable
+  double gpu_us = -1;        // from timestamps after run(); -1 when unavailable
+  double gpu_begin_us = -1;  // device clock (µs, arbitrary epoch): places dispatches on a timeline
+  double gpu_end_us = -1;
+  double host_submit_us = 0; // host steady clock (µs) when its submission started: aligns host and GPU tracks
 };
 
 // Lifetime rule: buffers bound by recorded dispatches must stay alive until run()
@@ -72,6 +75,10 @@ class Recorder {
 
   Context& ctx() const { return ctx_; }
   size_t pending() const { return pending_.size(); }
+  // Profiling: when on, every run() appends its records to history() (across runs).
+  void keep_history(bool on) { keep_history_ = on; }
+  const std::vector<DispatchRecord>& history() const { return history_; }
+  void clear_history() { history_.clear(); }
   const std::vector<DispatchRecord>& records() const { return done_; }
   // First-timestamp to last-timestamp of the last run, in µs (-1 without timestamps).
   double gpu_span_us() const { return span_us_; }
@@ -96,6 +103,8 @@ class Recorder {
   double span_us_ = -1;
   VkFence fence_ = VK_NULL_HANDLE;
   std::vector<Tensor> held_;
+  bool keep_history_ = false;
+  std::vector<DispatchRecord> history_;
 };
 
 }  // namespace vge

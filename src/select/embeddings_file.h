@@ -1,20 +1,19 @@
 #pragma once
-// Embeddings on disk: a minimal, self-contained safetensors file holding one F32
-// tensor `embeddings` [N, D], with the embedding method and the frame names in
-// `__metadata__` ("embedding": method, "frames": JSON array of names). Written so
-// selection can rerun without re-embedding (`--embeddings-out` / `--embeddings`).
-// Only what selection needs; the strict general reader is io/safetensors (model issue).
+// Embeddings on disk: a safetensors file holding one F32 tensor `embeddings` [N, D],
+// with the embedding method and the frame names in `__metadata__`
+// ("embedding": method, "frames": JSON array of names). Selection reruns without
+// re-embedding (`--embeddings-out E` / `--embeddings E`). Built on io/safetensors.
 #include <filesystem>
 
 #include "select/embeddings.h"
 
 namespace vge::select {
 
-// Atomic write (io::AtomicFile): the file appears only when complete.
+// Atomic write: the file appears only when complete.
 void write_embeddings(const std::filesystem::path& path, const Embeddings& e);
 
 // Throws vge::Error naming the file and the problem (not safetensors, no `embeddings`
-// tensor, not F32 [N, D], truncated, non-finite values).
+// tensor, not [N, D], non-finite values). F16/BF16 files are widened to F32.
 Embeddings read_embeddings(const std::filesystem::path& path);
 
 }  // namespace vge::select

@@ -101,9 +101,9 @@ KCenterResult select_kcenter(const Embeddings& e, const KCenterOptions& o, Conte
   Tensor x = Tensor::from_host(*ctx, {e.n, e.dim}, e.data.data(), "embeddings");
   ops::KCenterBuffers buffers(*ctx, e.n, o.k);
   Recorder rec(*ctx);
-  ops::record_farthest_first(rec, x, first, o.k, buffers);
+  ops::record_farthest_first(rec, x, first, o.k, buffers.views());
   rec.run();
-  const auto g = ops::read_farthest_first(*ctx, buffers, o.k);
+  const auto g = ops::read_farthest_first(*ctx, buffers.views(), o.k);
   KCenterResult r;
   r.order = g.order;
   r.radius = g.radius;

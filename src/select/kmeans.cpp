@@ -144,7 +144,7 @@ KMeansResult select_kmeans(const Embeddings& e, const KMeansOptions& o) {
   for (r.iterations = 0; r.iterations < o.max_iters; ++r.iterations) {
     update_means(x, d, r.assignment, means);
     d = distances(x, x_norm2, means);
-    std::vector<int64_t> next(size_t(n));
+    std::vector<int64_t> next(static_cast<size_t>(n));
     r.inertia_history.push_back(assign(d, next));
     const bool same = next == r.assignment;
     r.assignment = std::move(next);

@@ -48,9 +48,11 @@ int64_t OnlineKCenter::add(std::span<const float> x) {
   if (d == 0 || (r_ > 0 && d < 2 * r_)) {
     bound_ = std::max(bound_, d);
     if (d > 0) offer_reserve({index, {x.begin(), x.end()}, d});
+    peak_held_ = std::max(peak_held_, embeddings_held());
     return index;
   }
   centres_.push_back({index, {x.begin(), x.end()}, 0});
+  peak_held_ = std::max(peak_held_, embeddings_held());
   while (int64_t(centres_.size()) > k_) merge();
   return index;
 }
@@ -93,6 +95,7 @@ OnlineKCenter::Result OnlineKCenter::finish() const {
   r.radius_bound = bound_;
   r.lower_bound = lower_;
   r.merges = merges_;
+  r.peak_held = peak_held_;
   std::vector<int64_t> chosen;
   for (const Point& c : centres_) chosen.push_back(c.index);
   // Top up farthest-first from the reserve against the final centres.

@@ -34,6 +34,7 @@ class OnlineKCenter {
     double radius_bound = 0;       // every frame seen is within this of the centres
     double lower_bound = 0;        // the optimal k-center radius is at least this
     int merges = 0;                // doublings of r
+    int64_t peak_held = 0;         // most embeddings held at once (<= 2k + 1)
   };
   Result finish() const;
 
@@ -57,6 +58,7 @@ class OnlineKCenter {
   double bound_ = 0;         // coverage radius bound of everything seen
   double lower_ = 0;
   int merges_ = 0;
+  int64_t peak_held_ = 0;
   std::vector<Point> centres_;
   std::vector<Point> reserve_;  // at most k, the farthest absorbed / dropped frames
 };

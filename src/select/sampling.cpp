@@ -17,7 +17,7 @@ void require_k(int64_t n, int64_t k, const char* what) {
 
 std::vector<int64_t> select_uniform(int64_t n, int64_t k) {
   require_k(n, k, "uniform");
-  std::vector<int64_t> out(size_t(k));
+  std::vector<int64_t> out(static_cast<size_t>(k));
   if (k == 1) return {0};
   // __int128: j * (n-1) overflows int64 only for absurd n, but costs nothing to rule out.
   for (int64_t j = 0; j < k; ++j) out[size_t(j)] = int64_t((__int128)j * (n - 1) / (k - 1));

@@ -42,7 +42,7 @@ void run_online(const Embeddings& e, const SelectOptions& o, Context* ctx, Selec
                {"radius_bound", res.radius_bound},
                {"optimum_lower_bound", res.lower_bound},
                {"merges", res.merges},
-               {"max_embeddings_held", 2 * r.k + 1},
+               {"peak_embeddings_held", res.peak_held},
                {"offline_kcenter_radius", offline.radius},
                {"offline_backend", offline.backend}};
 }
@@ -60,6 +60,7 @@ SelectionResult select_frames(const Embeddings& e, const SelectOptions& o, Conte
   if (o.k > e.n)
     r.warnings.push_back("--k " + std::to_string(o.k) + " is more than the " + std::to_string(e.n) +
                          " frames: selecting all " + std::to_string(e.n));
+  double kcenter_radius = -1;
   switch (o.strategy) {
     case Strategy::Uniform:
       r.indices = select_uniform(e.n, r.k);
@@ -81,6 +82,7 @@ SelectionResult select_frames(const Embeddings& e, const SelectOptions& o, Conte
     case Strategy::KCenter: {
       const auto kc = select_kcenter(e, {r.k, o.first, o.seed}, ctx);
       r.indices = kc.indices;
+      kcenter_radius = kc.radius;
       r.objective_name = "covering_radius";
       r.details = {{"first", first_centre_name(o.first)}, {"order", kc.order}, {"backend", kc.backend}};
       if (kc.gpu_ms >= 0) r.details["gpu_ms"] = kc.gpu_ms;
@@ -90,7 +92,9 @@ SelectionResult select_frames(const Embeddings& e, const SelectOptions& o, Conte
       run_online(e, o, ctx, r);
       break;
   }
-  r.covering_radius = covering_radius(e, r.indices);
+  // k-center's traversal already knows its radius (the GPU's in float, ~1e-6 relative);
+  // the others are measured here in double, O(n k D).
+  r.covering_radius = kcenter_radius >= 0 ? kcenter_radius : covering_radius(e, r.indices);
   if (r.objective_name == "covering_radius") r.objective = r.covering_radius;
   return r;
 }

@@ -10,12 +10,18 @@ namespace vge::select {
 
 namespace {
 
-// Scales v[0..n) to unit length; leaves an all-(near-)zero vector at zero (a flat image).
+// Below this norm a half is float noise of resizing a flat frame, not content (one grey
+// level, 1/255, over a single pixel already gives a norm of 0.004): it stays zero.
+constexpr double kMinNorm = 1e-3;
+// Gradient magnitudes below this are resampling noise (a one-grey-level step gives >= 0.004).
+constexpr float kMinGradient = 1e-4f;
+
+// Scales v[0..n) to length `weight`; leaves a (near-)zero vector at zero (a flat image).
 void l2_normalise(float* v, int n, float weight) {
   double s = 0;
   for (int i = 0; i < n; ++i) s += double(v[i]) * v[i];
   const double norm = std::sqrt(s);
-  const float f = norm > 1e-6 ? float(weight / norm) : 0.f;
+  const float f = norm > kMinNorm ? float(weight / norm) : 0.f;
   for (int i = 0; i < n; ++i) v[i] *= f;
 }
 
@@ -53,7 +59,7 @@ void orientation_histogram(const cv::Mat& gray, float* out) {
     for (int x = 0; x < side; ++x) {
       const float dx = gx.at<float>(y, x), dy = gy.at<float>(y, x);
       const float mag = std::sqrt(dx * dx + dy * dy);
-      if (mag == 0.f) continue;
+      if (mag < kMinGradient) continue;
       double theta = std::atan2(double(dy), double(dx));  // (-pi, pi]
       if (theta < 0) theta += std::numbers::pi;           // unsigned: [0, pi]
       // Bin centres at (b + 0.5) * width; split the vote between the two nearest (cyclic).
