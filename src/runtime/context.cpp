@@ -141,8 +141,22 @@ const Kernel& Context::kernel(const KernelSpec& spec) {
     throw Error("kernel " + spec.shader + " needs " + std::to_string(spec.push_size) +
                 " bytes of push constants; the device allows " +
                 std::to_string(caps_.max_push_constants_size));
+  // Look the SPIR-V up before creating anything, so an unknown shader leaks nothing.
+  const auto words = shaders::spirv(spec.shader);
   auto k = std::make_unique<Kernel>();
   k->spec = spec;
+  // Destroys what was created when a later step throws.
+  struct Partial {
+    VkDevice device;
+    Kernel* k;
+    bool done = false;
+    ~Partial() {
+      if (done) return;
+      if (k->pipeline) vkDestroyPipeline(device, k->pipeline, nullptr);
+      if (k->layout) vkDestroyPipelineLayout(device, k->layout, nullptr);
+      if (k->set_layout) vkDestroyDescriptorSetLayout(device, k->set_layout, nullptr);
+    }
+  } partial{device_, k.get()};
 
   std::vector<VkDescriptorSetLayoutBinding> bindings(spec.bindings.size());
   for (uint32_t i = 0; i < bindings.size(); ++i) {
@@ -166,7 +180,6 @@ const Kernel& Context::kernel(const KernelSpec& spec) {
   pl.pPushConstantRanges = &range;
   VGE_VK_CHECK(vkCreatePipelineLayout(device_, &pl, nullptr, &k->layout));
 
-  auto words = shaders::spirv(spec.shader);
   VkShaderModuleCreateInfo mi{VK_STRUCTURE_TYPE_SHADER_MODULE_CREATE_INFO};
   mi.codeSize = words.size_bytes();
   mi.pCode = words.data();
@@ -197,6 +210,7 @@ const Kernel& Context::kernel(const KernelSpec& spec) {
   VkResult r = vkCreateComputePipelines(device_, pipeline_cache_, 1, &ci, nullptr, &k->pipeline);
   vkDestroyShaderModule(device_, module, nullptr);
   vk_check(r, "vkCreateComputePipelines");
+  partial.done = true;
   return *kernels_.emplace(key, std::move(k)).first->second;
 }
 

@@ -32,6 +32,12 @@ bool has_instance_extension(const char* name) {
 }
 }  // namespace
 
+namespace {
+std::atomic<int> g_process_messages{0};
+}  // namespace
+
+int Instance::process_validation_messages() { return g_process_messages.load(); }
+
 bool validation_requested() {
   const char* v = std::getenv("VGGT_EDGE_VALIDATE");
   return v && *v && std::strcmp(v, "0") != 0;
@@ -129,6 +135,7 @@ VkBool32 Instance::on_message(VkDebugUtilsMessageSeverityFlagBitsEXT severity,
       (severity & VK_DEBUG_UTILS_MESSAGE_SEVERITY_ERROR_BIT_EXT) ? "error" : "warning";
   std::fprintf(stderr, "[vulkan validation %s] %s\n", level, data->pMessage);
   self->messages_.fetch_add(1);
+  g_process_messages.fetch_add(1);
   if (self->last_.size() < 16) self->last_.emplace_back(data->pMessage);
   return VK_FALSE;
 }

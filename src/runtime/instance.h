@@ -29,6 +29,9 @@ class Instance {
 
   // Validation errors and warnings seen so far (info/verbose are not counted).
   int validation_messages() const { return messages_.load(); }
+  // All instances of the process, including messages emitted while destroying a
+  // device (leaks): what test binaries check last.
+  static int process_validation_messages();
   const std::vector<std::string>& last_messages() const { return last_; }
 
   std::vector<VkPhysicalDevice> physical_devices() const;

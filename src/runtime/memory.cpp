@@ -61,7 +61,11 @@ Allocator::Allocator(VkDevice device, VkPhysicalDevice pd, const DeviceCaps& cap
                                        caps.min_texel_buffer_offset_alignment});
   max_allocation_ = caps.max_memory_allocation_size ? caps.max_memory_allocation_size
                                                     : (VkDeviceSize(1) << 30);
-  block_size_ = std::min<VkDeviceSize>(256ull << 20, max_allocation_);
+  // Small tensors share 64 MiB blocks; tensors of 16 MiB or more get their own
+  // allocation, returned to the driver when freed: with weights streamed block by
+  // block, shared big blocks would otherwise stay pinned by a few small survivors.
+  block_size_ = std::min<VkDeviceSize>(64ull << 20, max_allocation_);
+  dedicated_from_ = block_size_ / 4;
   stats_.budget = caps.device_local_bytes;
   if (const char* env = std::getenv("VGGT_EDGE_MEMORY_BUDGET_MB"))  // testing / sharing a GPU
     stats_.budget = std::strtoull(env, nullptr, 10) << 20;
@@ -120,9 +124,9 @@ uint32_t Allocator::create_block(VkDeviceSize bytes, const std::string& what) {
   if (stats_.reserved + bytes > stats_.budget)
     throw OutOfDeviceMemory("device out of memory: " + what + " needs " + format_bytes(bytes) +
                             " more, " + format_bytes(stats_.reserved) + " of the device's " +
-                            format_bytes(stats_.budget) +
-                            " are already reserved (use fewer frames, a smaller image, or "
-                            "quantized weights)");
+                            format_bytes(stats_.budget) + " are already reserved (" +
+                            format_bytes(stats_.in_use) +
+                            " by live tensors); use fewer frames, a smaller image, or quantized weights");
   auto b = std::make_unique<Block>();
   b->size = bytes;
   VkMemoryAllocateInfo ai{VK_STRUCTURE_TYPE_MEMORY_ALLOCATE_INFO};
@@ -166,7 +170,11 @@ Buffer Allocator::allocate(VkDeviceSize bytes, const std::string& what) {
   const VkDeviceSize need = align_up(bytes, alignment_);
   uint32_t block = UINT32_MAX;
   VkDeviceSize offset = 0;
+  if (need >= dedicated_from_) {
+    block = create_block(need, what);  // a dedicated allocation, freed with the tensor
+  }
   for (uint32_t i = 0; i < blocks_.size() && block == UINT32_MAX; ++i) {
+    if (blocks_[i] && blocks_[i]->size != block_size_) continue;  // others' dedicated allocations
     if (!blocks_[i]) continue;
     for (auto& [off, sz] : blocks_[i]->free)
       if (sz >= need) {

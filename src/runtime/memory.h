@@ -96,7 +96,8 @@ class Allocator {
 
   VkDevice device_;
   VkDeviceSize alignment_ = 256;
-  VkDeviceSize block_size_ = 256ull << 20;
+  VkDeviceSize block_size_ = 64ull << 20;
+  VkDeviceSize dedicated_from_ = 16ull << 20;
   VkDeviceSize max_allocation_ = 0;
   VkBufferUsageFlags usage_ = 0;
   uint32_t memory_type_ = UINT32_MAX;

@@ -43,7 +43,13 @@ int main(int argc, char** argv) {
   ::testing::UnitTest::GetInstance()->listeners().Append(new ValidationListener);
   if (vge::validation_requested()) std::printf("[vggt-edge] Vulkan validation layer on\n");
   int rc = RUN_ALL_TESTS();
+  const int before_teardown = vge::Instance::process_validation_messages();
   vge::test::destroy_context();
+  if (vge::Instance::process_validation_messages() != before_teardown) {
+    // Leaked Vulkan objects are reported when the device is destroyed.
+    std::printf("[vggt-edge] FAILED: Vulkan validation messages while destroying the device (leaks, printed above)\n");
+    rc = 1;
+  }
   if (!g_validation_failures.empty()) rc = 1;
   return rc;
 }
