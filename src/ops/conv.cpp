@@ -65,16 +65,19 @@ void conv2d(Recorder& rec, const TensorView& x, const TensorView& weight, const 
   chunk = std::min(chunk, rows);
   const Kernel& k = ctx.kernel({"im2col_nhwc", {BindingKind::UniformTexel, BindingKind::Storage}, sizeof(Im2colPush), {kLocal}});
   const TensorView y2 = y.reshaped({rows, OC});
+  // One column buffer serves every chunk: the recorder's barrier between consecutive
+  // dispatches orders chunk i's GEMM read before chunk i+1's im2col write.
+  Tensor col(ctx, {chunk, K}, DType::F32, "conv2d.im2col");
   for (int64_t r0 = 0; r0 < rows; r0 += chunk) {
     const int64_t n = std::min(chunk, rows - r0);
-    Tensor col(ctx, {n, K}, DType::F32, "conv2d.im2col");
+    const TensorView cv = col.view().rows(0, n);
     Im2colPush p{uint32_t(n), uint32_t(r0), uint32_t(H), uint32_t(W), uint32_t(C), uint32_t(OH), uint32_t(OW),
                  uint32_t(s.kh), uint32_t(s.kw), uint32_t(s.stride), uint32_t(s.pad)};
-    rec.dispatch(k, {Binding(x.span, VK_FORMAT_R32_SFLOAT), col.view().span}, p, {grid_groups(ctx, n * K, kLocal)},
+    rec.dispatch(k, {Binding(x.span, VK_FORMAT_R32_SFLOAT), cv.span}, p, {grid_groups(ctx, n * K, kLocal)},
                  {"im2col", shape_string(x.shape), 0, 8.0 * n * K});
-    linear(rec, col, weight, bias, y2.rows(r0, n), act);
-    rec.hold(std::move(col));
+    linear(rec, cv, weight, bias, y2.rows(r0, n), act);
   }
+  rec.hold(std::move(col));
 }
 
 void conv_transpose2d(Recorder& rec, const TensorView& x, const TensorView& weight, const TensorView* bias, int64_t k,
