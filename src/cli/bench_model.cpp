@@ -15,6 +15,8 @@
 #include "cli/bench_util.h"
 #include "cli/commands.h"
 #include "io/safetensors.h"
+#include "model/checkpoint_spec.h"
+#include "model/checkpoint_validate.h"
 #include "model/config.h"
 #include "model/vggt.h"
 #include "runtime/context.h"
@@ -37,6 +39,7 @@ void bench_model(const ModelArgs& a) {
   model::VggtConfig cfg = a.config.empty() ? model::vggt_1b_config() : model::load_config(a.config);
   const model::HeadSet heads = model::parse_heads(a.heads);
   auto file = std::make_shared<io::SafetensorsFile>(a.weights);
+  model::require_valid_checkpoint(*file, model::checkpoint_spec(cfg), heads);
   Context ctx;
   model::Weights weights(ctx, file);
   if (a.residency == "stream") weights.set_streaming(true);

@@ -15,6 +15,8 @@
 #include "cli/commands.h"
 #include "io/safetensors.h"
 #include "io/safetensors_writer.h"
+#include "model/checkpoint_spec.h"
+#include "model/checkpoint_validate.h"
 #include "model/config.h"
 #include "model/vggt.h"
 #include "runtime/context.h"
@@ -34,6 +36,8 @@ void infer(const InferArgs& a) {
   model::VggtConfig cfg = a.config.empty() ? model::vggt_1b_config() : model::load_config(a.config);
   const model::HeadSet heads = model::parse_heads(a.heads);
   auto weights_file = std::make_shared<io::SafetensorsFile>(a.weights);
+  // Every missing, unexpected or mis-shaped tensor is reported at once, before any work.
+  model::require_valid_checkpoint(*weights_file, model::checkpoint_spec(cfg), heads);
   io::SafetensorsFile inputs(a.inputs);
   if (!inputs.contains("images")) throw Error(a.inputs + ": no tensor 'images' ([S, 3, H, W] float in [0, 1])");
   const Shape ishape = inputs.info("images").shape;
