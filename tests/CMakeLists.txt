@@ -52,6 +52,8 @@ add_test(NAME EvalCli.sweep_writes_table_csv_and_plots
 set_tests_properties(EvalCli.sweep_writes_table_csv_and_plots PROPERTIES
                      PASS_REGULAR_EXPRESSION "size 31 skipped.*random +10 .*wrote .*results.csv")
 # --- selection issue tests ---
+vge_add_test(test_dino_embedder select/test_dino_embedder.cpp)
+target_link_libraries(test_dino_embedder PRIVATE vge_select)
 vge_add_test(test_select select/test_sampling.cpp select/test_kmeans.cpp select/test_kcenter.cpp
              select/test_online_kcenter.cpp select/test_embeddings_file.cpp select/test_weightfree_embedder.cpp
              select/test_frames.cpp select/test_select.cpp ops/test_kcenter.cpp)

@@ -26,7 +26,7 @@ namespace {
 
 struct SelectArgs {
   std::string input, strategy = "kcenter", first = "frame0", pooling = "cls";
-  std::string embeddings, embeddings_out, weights, sheet, out;
+  std::string embeddings, embeddings_out, weights, model_config, sheet, out;
   int64_t k = 0, stride = 1;
   uint64_t seed = 0;
   int max_iters = 100, embed_res = 224, sheet_width = 240;
@@ -46,7 +46,9 @@ frame indices count the frames that were read. Frames may differ in size.
 
 Embeddings: without --weights, a weight-free embedding (16x16 grayscale thumbnail +
 4x4x9 gradient-orientation histogram, L2-normalised, D = 400); the output names it.
---weights (DINOv2 from the VGGT checkpoint) needs the model, which is not built yet.
+--weights W: DINOv2 embeddings from the VGGT checkpoint's aggregator.patch_embed (short side
+--embed-res, centre crop, CLS token or --pooling mean, L2-normalised; --model-config for
+non-1B checkpoints).
 
 Strategies: uniform u_j = floor(j(N-1)/(k-1)); random (distinct, --seed); kmeans
 (k-means++ seeding, Lloyd, the frame nearest each mean; reports the inertia); kcenter
@@ -93,7 +95,7 @@ void run_select(const SelectArgs& a) {
   opt.seed = a.seed;
   opt.first = select::parse_first_centre(a.first);
   opt.max_iters = a.max_iters;
-  const select::EmbedderOptions eopt{a.weights, select::parse_pooling(a.pooling), a.embed_res};
+  const select::EmbedderOptions eopt{a.weights, select::parse_pooling(a.pooling), a.embed_res, a.model_config};
 
   nlohmann::json warnings = nlohmann::json::array();
   io::FrameSourceOptions fopt{a.stride, a.strict, [&](const std::string& w) { warn(warnings, w); }};
@@ -202,7 +204,8 @@ void add_select_command(CLI::App& app) {
   cmd->add_flag("--strict", a->strict, "an unreadable frame is an error (default: skipped with a warning)");
   cmd->add_option("--embeddings", a->embeddings, "reuse embeddings from E.safetensors (tensor 'embeddings' [N, D])");
   cmd->add_option("--embeddings-out", a->embeddings_out, "save the embeddings to E.safetensors");
-  cmd->add_option("--weights", a->weights, "DINOv2 embeddings from this VGGT checkpoint (needs the model; not built yet)");
+  cmd->add_option("--weights", a->weights, "DINOv2 embeddings from this VGGT checkpoint")->check(CLI::ExistingFile);
+  cmd->add_option("--model-config", a->model_config, "config.json of the checkpoint (default VGGT-1B)")->check(CLI::ExistingFile);
   cmd->add_option("--pooling", a->pooling, "DINOv2 frame vector: cls | mean (of patch tokens)")
       ->check(CLI::IsMember({"cls", "mean"}))
       ->capture_default_str();

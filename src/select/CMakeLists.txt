@@ -4,6 +4,7 @@ add_library(vge_select STATIC
   embeddings.cpp
   embeddings_file.cpp
   embedder.cpp
+  dino_embedder.cpp
   weightfree_embedder.cpp
   embed_frames.cpp
   sampling.cpp
@@ -13,4 +14,4 @@ add_library(vge_select STATIC
   select.cpp
   contact_sheet.cpp)
 target_include_directories(vge_select PUBLIC ${PROJECT_SOURCE_DIR}/src ${PROJECT_SOURCE_DIR}/include)
-target_link_libraries(vge_select PUBLIC vge_ops vge_io Eigen3::Eigen)
+target_link_libraries(vge_select PUBLIC vge_ops vge_io vge_model Eigen3::Eigen)  # vge_model: DINOv2 embeddings

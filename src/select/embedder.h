@@ -35,6 +35,7 @@ struct EmbedderOptions {
   std::filesystem::path weights;  // empty: the weight-free embedder
   Pooling pooling = Pooling::Cls;
   int resolution = 224;           // short side the frames are resized to for the model (224 or 518)
+  std::filesystem::path config;   // model config.json (golden-fixture format); empty: VGGT-1B
 };
 
 const char* pooling_name(Pooling p);
