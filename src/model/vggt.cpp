@@ -43,29 +43,26 @@ VggtOutputs Vggt::forward(Recorder& rec, const TensorView& images, Capture* capt
   AggregatorOutput agg = Aggregator(w_, cfg_).forward(rec, images, keep, capture, timed);
   w_.done_with("aggregator.");
   lap("aggregator");
+  // After each head: release its weights (when streaming), time it, report progress.
+  auto finish = [&](const std::string& head) {
+    w_.done_with(head + ".");
+    lap(head);
+    if (progress) progress(head, 1, 1);
+  };
   if (heads_.camera) {
     out.pose_enc_list = CameraHead(w_, cfg_.camera_head).forward(rec, agg.layers.at(cfg_.aggregator.depth - 1));
     out.pose_enc = out.pose_enc_list.back();
-    w_.done_with("camera_head.");
-    lap("camera_head");
-    if (progress) progress("camera_head", 1, 1);
+    finish("camera_head");
   }
-  if (heads_.depth) {
-    DptOutputs d = DptHead(w_, "depth_head", cfg_.depth_head).forward(rec, agg, out.S, out.H, out.W, capture);
-    out.depth = std::move(d.preds);
-    out.depth_conf = std::move(d.conf);
-    w_.done_with("depth_head.");
-    lap("depth_head");
-    if (progress) progress("depth_head", 1, 1);
-  }
-  if (heads_.point) {
-    DptOutputs p = DptHead(w_, "point_head", cfg_.point_head).forward(rec, agg, out.S, out.H, out.W, capture);
-    out.world_points = std::move(p.preds);
-    out.world_points_conf = std::move(p.conf);
-    w_.done_with("point_head.");
-    lap("point_head");
-    if (progress) progress("point_head", 1, 1);
-  }
+  auto run_dpt = [&](const std::string& head, const DptHeadConfig& cfg, std::vector<float>& preds,
+                     std::vector<float>& conf) {
+    DptOutputs o = DptHead(w_, head, cfg).forward(rec, agg, out.S, out.H, out.W, capture);
+    preds = std::move(o.preds);
+    conf = std::move(o.conf);
+    finish(head);
+  };
+  if (heads_.depth) run_dpt("depth_head", cfg_.depth_head, out.depth, out.depth_conf);
+  if (heads_.point) run_dpt("point_head", cfg_.point_head, out.world_points, out.world_points_conf);
   return out;
 }
 

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <functional>
 
 #include "vggt_edge/error.h"
 
@@ -49,35 +50,38 @@ std::vector<Taps> aa_taps(int64_t in, int64_t out) {
 
 }  // namespace
 
+namespace {
+// One separable pass along a dimension of `n_in` elements spaced `stride` apart, for
+// `lines` independent lines (each line's first element at line_base(i)).
+template <class Base>
+void aa_pass(const std::vector<float>& src, std::vector<float>& dst, int64_t n_in, int64_t n_out, int64_t lines,
+             int64_t stride, Base line_base_in, Base line_base_out) {
+  const auto taps = aa_taps(n_in, n_out);
+  for (int64_t l = 0; l < lines; ++l)
+    for (int64_t o = 0; o < n_out; ++o) {
+      const Taps& t = taps[o];
+      const int64_t in0 = line_base_in(l) + t.first * stride;
+      float acc = src[in0] * t.w[0];
+      for (size_t j = 1; j < t.w.size(); ++j) acc += src[in0 + int64_t(j) * stride] * t.w[j];
+      dst[line_base_out(l) + o * stride] = acc;
+    }
+}
+}  // namespace
+
 std::vector<float> resize_bicubic_antialias(const std::vector<float>& src, int64_t C, int64_t ih, int64_t iw,
                                             int64_t oh, int64_t ow) {
   std::vector<float> cur = src;
-  int64_t h = ih, w = iw;
-  if (ow != iw) {  // horizontal pass (the contiguous dimension) first
-    auto taps = aa_taps(iw, ow);
-    std::vector<float> next(C * h * ow);
-    for (int64_t c = 0; c < C; ++c)
-      for (int64_t y = 0; y < h; ++y)
-        for (int64_t x = 0; x < ow; ++x) {
-          const Taps& t = taps[x];
-          float acc = cur[(c * h + y) * w + t.first] * t.w[0];
-          for (size_t j = 1; j < t.w.size(); ++j) acc += cur[(c * h + y) * w + t.first + int64_t(j)] * t.w[j];
-          next[(c * h + y) * ow + x] = acc;
-        }
+  if (ow != iw) {  // horizontal pass (the contiguous dimension) first: lines are rows (c, y)
+    std::vector<float> next(C * ih * ow);
+    aa_pass(cur, next, iw, ow, C * ih, 1, std::function<int64_t(int64_t)>([&](int64_t l) { return l * iw; }),
+            std::function<int64_t(int64_t)>([&](int64_t l) { return l * ow; }));
     cur.swap(next);
-    w = ow;
   }
-  if (oh != ih) {
-    auto taps = aa_taps(ih, oh);
-    std::vector<float> next(C * oh * w);
-    for (int64_t c = 0; c < C; ++c)
-      for (int64_t y = 0; y < oh; ++y)
-        for (int64_t x = 0; x < w; ++x) {
-          const Taps& t = taps[y];
-          float acc = cur[(c * ih + t.first) * w + x] * t.w[0];
-          for (size_t j = 1; j < t.w.size(); ++j) acc += cur[(c * ih + t.first + int64_t(j)) * w + x] * t.w[j];
-          next[(c * oh + y) * w + x] = acc;
-        }
+  if (oh != ih) {  // vertical pass: lines are columns (c, x), elements ow apart
+    std::vector<float> next(C * oh * ow);
+    aa_pass(cur, next, ih, oh, C * ow, ow,
+            std::function<int64_t(int64_t)>([&](int64_t l) { return (l / ow) * ih * ow + l % ow; }),
+            std::function<int64_t(int64_t)>([&](int64_t l) { return (l / ow) * oh * ow + l % ow; }));
     cur.swap(next);
   }
   return cur;
