@@ -87,15 +87,14 @@ TEST(SelectWeightFreeEmbedder, FlatAndGrayFramesAreFinite) {
   EXPECT_THROW(embed(cv::Mat()), Error);
 }
 
-TEST(SelectEmbedder, DinoSeamSaysWhatIsMissing) {
+TEST(SelectEmbedder, MissingCheckpointIsNamed) {
   select::EmbedderOptions o;
   o.weights = "vggt_1b.safetensors";
   try {
     select::make_embedder(o);
-    FAIL() << "no DINOv2 embedder exists yet";
+    FAIL() << "a checkpoint that does not exist must be refused";
   } catch (const Error& e) {
-    EXPECT_NE(std::string(e.what()).find("vggt_1b.safetensors"), std::string::npos);
-    EXPECT_NE(std::string(e.what()).find("weight-free"), std::string::npos);
+    EXPECT_NE(std::string(e.what()).find("vggt_1b.safetensors"), std::string::npos) << e.what();
   }
   o.resolution = 200;
   EXPECT_THROW(select::make_embedder(o), Error);
