@@ -1,5 +1,7 @@
 #version 450
 // Linear layer in the nn.Linear layout:  Y[M,N] = X[M,K] · W[N,K]ᵀ (+ bias[N]) (then GELU).
+// The first llvmpipe design ("ksplit"), kept for comparisons (VGGT_EDGE_GEMM_KERNEL=ksplit);
+// gemm_rotate.comp replaced it as the CPU-device kernel.
 // Reproduces: torch.nn.functional.linear(x, weight, bias) (+ nn.GELU() or nn.ReLU()).
 //
 // CPU-style register blocking for llvmpipe (see LAVAPIPE_NOTES): a workgroup is
@@ -11,7 +13,7 @@
 // Rows and columns past M/N are clamped on read and skipped on write.
 //
 // Bindings:   0 X texels [M*K]   1 W texels [N*K]   2 bias [N] fp32 storage   3 Y [M, ldy] fp32 storage
-// Push:       GemmPush { uint M; uint N; uint K; uint ldy; uint has_bias; }
+// Push:       GemmPush (src/ops/gemm.h); this kernel reads M, N, K, ldy and flags bit 0 (bias)
 // Spec:       0 local_size_x (= subgroup size S), 1 TM, 2 TN, 3 ACT (0 none, 1 GELU erf, 2 ReLU)
 // Dispatch:   x = ceil(N / TN), y = ceil(M / TM).
 #extension GL_GOOGLE_include_directive : require
@@ -33,7 +35,11 @@ layout(push_constant) uniform Push {
   uint N;
   uint K;
   uint ldy;
-  uint has_bias;
+  uint ldr;         // (unused here: GemmPush is shared with gemm_rotate/gemm_tiled)
+  uint w_words;
+  uint groups;
+  uint group_size;
+  uint flags;       // 1: bias
 } pc;
 
 #ifdef VEC4
@@ -82,7 +88,7 @@ void main() {
       float s = subgroupAdd(acc[r][c]);
       const uint m = m0 + r, n = n0 + c;
       if (lane == 0u && m < pc.M && n < pc.N) {
-        if (pc.has_bias != 0u) s += bias[n];
+        if ((pc.flags & 1u) != 0u) s += bias[n];
         if (ACT == 1u) s = vge_gelu(s);
         if (ACT == 2u) s = max(s, 0.0);
         y[m * pc.ldy + n] = s;

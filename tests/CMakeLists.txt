@@ -17,8 +17,8 @@ function(vge_add_test name)
 endfunction()
 
 vge_add_test(test_runtime runtime/test_device_select.cpp runtime/test_memory.cpp runtime/test_recorder.cpp)
-vge_add_test(test_ops ops/test_elementwise.cpp ops/test_norm.cpp ops/test_gemm.cpp ops/test_attention.cpp ops/test_tokens.cpp ops/test_conv.cpp)
-target_link_libraries(test_ops PRIVATE vge_ops vge_ops_ref)
+vge_add_test(test_ops ops/test_elementwise.cpp ops/test_norm.cpp ops/test_gemm.cpp ops/test_gemm_weights.cpp ops/test_attention.cpp ops/test_tokens.cpp ops/test_conv.cpp)
+target_link_libraries(test_ops PRIVATE vge_ops vge_ops_ref vge_quant)
 target_link_libraries(test_runtime PRIVATE vge_ops)
 
 # --- evaluation issue tests ---
@@ -76,3 +76,29 @@ target_link_libraries(test_model_io PRIVATE vge_model_io)
 # test_random_checkpoint runs the tool as a program.
 add_dependencies(test_model_io make_random_checkpoint)
 target_compile_definitions(test_model_io PRIVATE VGE_RANDOM_CHECKPOINT_TOOL="$<TARGET_FILE:make_random_checkpoint>")
+# --- profiler issue tests ---
+vge_add_test(test_profile profile/trace_format.cpp profile/test_op_stats.cpp profile/test_trace_events.cpp
+             profile/test_roofline.cpp profile/test_profile_tiny.cpp profile/test_profile_cli.cpp)
+target_link_libraries(test_profile PRIVATE vge_profile)
+# test_profile_cli runs the program itself.
+add_dependencies(test_profile vggt-edge)
+target_compile_definitions(test_profile PRIVATE VGE_CLI="$<TARGET_FILE:vggt-edge>")
+# The human-readable output end to end on the tiny fixture, validation on and silent.
+set(vge_tiny_a ${CMAKE_CURRENT_SOURCE_DIR}/data/golden/tiny-a)
+add_test(NAME ProfileCli.tiny_fixture_prints_roof_table_and_trace
+         COMMAND vggt-edge profile --weights ${vge_tiny_a}/weights.safetensors --config ${vge_tiny_a}/config.json
+                 --frames 2 --roof-ms 5 --trace ${CMAKE_CURRENT_BINARY_DIR}/profile_tiny_a_trace.json)
+set_tests_properties(ProfileCli.tiny_fixture_prints_roof_table_and_trace PROPERTIES
+                     ENVIRONMENT "VGGT_EDGE_VALIDATE=1"
+                     PASS_REGULAR_EXPRESSION "roof: [0-9.]+ GFLOP/s .*timing check: .*by op and shape .*  linear .*trace: .*profile_tiny_a_trace.json"
+                     FAIL_REGULAR_EXPRESSION "vulkan validation")
+# --- main job issue tests ---: reconstruct and demo (pipeline library in process, and the program)
+vge_add_test(test_reconstruct cli/test_reconstruct_units.cpp cli/test_reconstruct_pipeline.cpp
+             cli/test_reconstruct_bad_input.cpp cli/test_reconstruct_cli.cpp)
+target_link_libraries(test_reconstruct PRIVATE vge_pipeline ZLIB::ZLIB)
+add_dependencies(test_reconstruct vggt-edge)
+target_compile_definitions(test_reconstruct PRIVATE VGE_CLI="$<TARGET_FILE:vggt-edge>"
+                           VGE_DEMO_DATA="${PROJECT_SOURCE_DIR}/data/demo/tum_fr3_office_sg17")
+# --- quantization issue tests ---
+vge_add_test(test_quant quant/test_weight_quant.cpp quant/test_quantize_file.cpp quant/test_quantized_model.cpp)
+target_link_libraries(test_quant PRIVATE vge_quant vge_model vge_ops)

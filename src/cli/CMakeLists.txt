@@ -3,8 +3,10 @@ add_executable(vggt-edge
   main.cpp
   cmd_info.cpp
   cmd_bench.cpp
+  bench_gemm.cpp
   bench_attention.cpp
   bench_model.cpp
+  bench_embed.cpp
   cmd_selfcheck.cpp
   # --- evaluation issue ---
   cmd_eval.cpp
@@ -14,6 +16,10 @@ add_executable(vggt-edge
   bench_kcenter.cpp
   # --- model issue ---
   cmd_infer.cpp
+  # --- quantization issue ---
+  cmd_quantize.cpp
+  # --- profiler issue ---
+  cmd_profile.cpp
 )
 target_include_directories(vggt-edge PRIVATE ${PROJECT_SOURCE_DIR}/src)
 find_package(BLAS REQUIRED)  # OpenBLAS: the CPU reference of `bench gemm`
@@ -22,3 +28,10 @@ target_link_libraries(vggt-edge PRIVATE vge_model vge_ops vge_ops_ref CLI11::CLI
 set_target_properties(vggt-edge PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})
 target_link_libraries(vggt-edge PRIVATE vge_select)  # selection issue: `select`, `bench kcenter`
 target_link_libraries(vggt-edge PRIVATE vge_eval)  # evaluation issue: `eval`, `sweep`
+target_link_libraries(vggt-edge PRIVATE vge_quant)  # quantization issue: `quantize`, `bench gemm --weights`
+target_link_libraries(vggt-edge PRIVATE vge_profile)  # profiler issue: `profile`
+# --- main job issue ---: `reconstruct` and `demo` (the pipeline library does the work)
+target_sources(vggt-edge PRIVATE cmd_reconstruct.cpp cmd_demo.cpp)
+target_link_libraries(vggt-edge PRIVATE vge_pipeline)
+# The sample sequence `vggt-edge demo` runs on by default (data/demo/, shipped in the repository).
+target_compile_definitions(vggt-edge PRIVATE VGGT_EDGE_DEMO_DATA="${PROJECT_SOURCE_DIR}/data/demo/tum_fr3_office_sg17")

@@ -16,5 +16,12 @@ void add_select_command(CLI::App& app);
 void add_bench_kcenter(CLI::App* bench);  // `bench kcenter`, registered by add_bench_command
 // --- model issue ---
 void add_infer_command(CLI::App& app);
+// --- quantization issue ---
+void add_quantize_command(CLI::App& app);
+// --- profiler issue ---
+void add_profile_command(CLI::App& app);
+// --- main job issue ---
+void add_reconstruct_command(CLI::App& app);
+void add_demo_command(CLI::App& app);
 
 }  // namespace vge::cli

@@ -22,6 +22,13 @@ int main(int argc, char** argv) {
   vge::cli::add_select_command(app);
   // --- model issue ---
   vge::cli::add_infer_command(app);
+  // --- quantization issue ---
+  vge::cli::add_quantize_command(app);
+  // --- profiler issue ---
+  vge::cli::add_profile_command(app);
+  // --- main job issue ---
+  vge::cli::add_reconstruct_command(app);
+  vge::cli::add_demo_command(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

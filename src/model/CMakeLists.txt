@@ -9,7 +9,7 @@ add_library(vge_model_io STATIC
   checkpoint_spec.cpp
   checkpoint_validate.cpp)
 target_include_directories(vge_model_io PUBLIC ${PROJECT_SOURCE_DIR}/src ${PROJECT_SOURCE_DIR}/include)
-target_link_libraries(vge_model_io PUBLIC vge_io PRIVATE nlohmann_json::nlohmann_json)
+target_link_libraries(vge_model_io PUBLIC vge_io vge_quant PRIVATE nlohmann_json::nlohmann_json)  # vge_quant: quantised checkpoints
 
 # vge_model: the forward pass on the device, modules named as the official tree
 # (layers/, aggregator, heads/, vggt). (Lead's section.)
@@ -26,4 +26,4 @@ add_library(vge_model STATIC
   heads/dpt_head.cpp
   geometry.cpp
   vggt.cpp)
-target_link_libraries(vge_model PUBLIC vge_model_io vge_ops vge_io)
+target_link_libraries(vge_model PUBLIC vge_model_io vge_ops vge_io vge_quant)  # vge_quant: quantised checkpoints

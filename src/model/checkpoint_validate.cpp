@@ -2,6 +2,8 @@
 
 #include <algorithm>
 
+#include "quant/quantized_file.h"
+
 namespace vge::model {
 
 size_t CheckpointReport::count(CheckpointIssue::Kind kind) const {
@@ -38,6 +40,22 @@ CheckpointReport validate_checkpoint(const io::SafetensorsFile& file, const Chec
       ++r.skipped;
       continue;
     }
+    // A part of a quantised weight (quant/quantized_file.h) stands for the original tensor: checked
+    // once, on its data part, by the original shape it records (find_quantized checks the parts).
+    bool primary = false;
+    if (const auto w = quant::quantized_owner(file, name, &primary)) {
+      if (!primary) continue;
+      const TensorSpec* want_q = spec.find(*w);
+      const auto q = quant::find_quantized(file, *w);
+      if (!want_q)
+        r.issues.push_back({K::Unexpected, *w, *w + ": unexpected (quantised; not in the VGGT module tree for this config)"});
+      else if (q->original != want_q->shape)
+        r.issues.push_back({K::WrongShape, *w, *w + ": got " + shape_string(q->original) + " (quantised), expected " +
+                                                   shape_string(want_q->shape)});
+      else
+        ++r.matched;
+      continue;
+    }
     const TensorSpec* want = spec.find(name);
     const io::TensorInfo& got = file.info(name);
     if (!want) {
@@ -63,7 +81,7 @@ CheckpointReport validate_checkpoint(const io::SafetensorsFile& file, const Chec
     if (good) ++r.matched;
   }
   for (const TensorSpec& t : spec.tensors)
-    if (part_requested(t.part, requested) && !file.contains(t.name))
+    if (part_requested(t.part, requested) && !file.contains(t.name) && !quant::find_quantized(file, t.name))
       r.issues.push_back({K::Missing, t.name, t.name + ": missing (expected " + shape_string(t.shape) + ")"});
   return r;
 }

@@ -1,19 +1,61 @@
 #include "model/weights.h"
 
+#include <cstring>
+
 #include "runtime/vk_check.h"
 
 namespace vge::model {
 
 Weights::Weights(Context& ctx, std::shared_ptr<const io::SafetensorsFile> file) : ctx_(ctx), file_(std::move(file)) {
   uint64_t fp32_bytes = 0;
-  for (const auto& name : file_->names()) fp32_bytes += uint64_t(file_->info(name).numel()) * 4;
+  for (const auto& name : file_->names()) {  // device bytes: quantised (1-byte) tensors stay as stored
+    const auto& info = file_->info(name);
+    fp32_bytes += uint64_t(info.numel()) * (info.element_size == 1 ? 1 : 4);
+  }
   streaming_ = fp32_bytes > ctx_.allocator().stats().budget / 2;
 }
 
 Shape Weights::shape(const std::string& name) const {
   const auto* info = file_->find(name);
-  if (!info) throw Error(file_->path().string() + ": missing tensor " + name);
-  return info->shape;
+  if (info) return info->shape;
+  if (auto q = quant::find_quantized(*file_, name)) return q->original;
+  throw Error(file_->path().string() + ": missing tensor " + name);
+}
+
+const ops::GemmWeight& Weights::gemm(const std::string& name, quant::GemmLayout layout) {
+  if (auto it = gemm_cache_.find(name); it != gemm_cache_.end()) return it->second.weight;
+  const std::string& path = file_->path().string();
+  ops::GemmWeightTensors t;
+  if (auto q = quant::find_quantized(*file_, name)) {
+    if (q->layout != layout)
+      throw Error(path + ": " + name + ": quantised in the " + quant::layout_name(q->layout) + " order, but the model "
+                  "multiplies it in the " + quant::layout_name(layout) + " order");
+    if (q->scheme == quant::Scheme::Int8) {
+      const auto qb = file_->data(quant::q8_name(name));
+      const auto scale = file_->to_f32(quant::scale_name(name));
+      const auto mean = q->has_mean ? file_->to_f32(quant::mean_name(name)) : std::vector<float>{};
+      t = ops::upload_weight_i8(ctx_, reinterpret_cast<const int8_t*>(qb.data()), scale.data(),
+                                mean.empty() ? nullptr : mean.data(), q->N, q->K, name);
+      file_->drop_pages(quant::q8_name(name));
+    } else {
+      const auto qb = file_->data(quant::q4_name(name));
+      const auto gb = file_->data(quant::q4_groups_name(name));
+      std::vector<uint32_t> groups(gb.size() / 4);  // the mapping need not be 4-aligned
+      std::memcpy(groups.data(), gb.data(), gb.size());
+      t = ops::upload_weight_i4(ctx_, reinterpret_cast<const uint8_t*>(qb.data()), groups.data(), q->N, q->K, q->group,
+                                name);
+      file_->drop_pages(quant::q4_name(name));
+    }
+  } else {
+    const Shape s = shape(name);
+    if (s.size() != 2 && s.size() != 4)
+      throw Error(path + ": " + name + ": got " + shape_string(s) + ", expected a 2-D or 4-D weight");
+    const Shape g = quant::gemm_shape(s, layout);
+    const auto w = quant::to_gemm_order(file_->to_f32(name), s, layout);
+    t = ops::upload_weight_f32(ctx_, w.data(), g[0], g[1], name);
+    file_->drop_pages(name);
+  }
+  return gemm_cache_.emplace(name, std::move(t)).first->second.weight;
 }
 
 const Tensor& Weights::get(const std::string& name, const Shape& expected) {
@@ -49,11 +91,14 @@ const Tensor& Weights::derived(const std::string& key, Shape shape, const std::v
 void Weights::release(const std::string& prefix) {
   for (auto it = cache_.begin(); it != cache_.end();)
     it = it->first.rfind(prefix, 0) == 0 ? cache_.erase(it) : std::next(it);
+  for (auto it = gemm_cache_.begin(); it != gemm_cache_.end();)
+    it = it->first.rfind(prefix, 0) == 0 ? gemm_cache_.erase(it) : std::next(it);
 }
 
 size_t Weights::device_bytes() const {
   size_t n = 0;
   for (auto& [name, t] : cache_) n += t.bytes();
+  for (auto& [name, t] : gemm_cache_) n += t.weight.device_bytes();
   return n;
 }
 

@@ -8,6 +8,8 @@
 #include <vector>
 
 #include "io/safetensors.h"
+#include "ops/gemm_weight.h"
+#include "quant/quantized_file.h"
 #include "runtime/context.h"
 #include "runtime/tensor.h"
 
@@ -22,8 +24,17 @@ class Weights {
   const Tensor& get(const std::string& name, const Shape& expected = {});
   // Host copy in fp32 (for the few parameters prepared on the host: tokens, pos embed).
   std::vector<float> host(const std::string& name) const;
+  // Shapes and presence by official name, also for weights a quantised file stores as
+  // <name>.q8 / <name>.q4 (quant/quantized_file.h): the original PyTorch shape.
   Shape shape(const std::string& name) const;
-  bool contains(const std::string& name) const { return file_->contains(name); }
+  bool contains(const std::string& name) const { return file_->contains(name) || quant::find_quantized(*file_, name); }
+
+  // A GEMM weight by its official name, in the order the kernels multiply by (`layout`:
+  // nn.Linear as is, a conv unfolded for the NHWC im2col, a transposed conv per output pixel;
+  // see quant::GemmLayout) and in the file's precision: fp32/fp16 checkpoints give fp32 weights
+  // prepared once in the device's order; quantised files give int8 / int4 weights that stay
+  // quantised on the device. Cached (and released, streamed) like get().
+  const ops::GemmWeight& gemm(const std::string& name, quant::GemmLayout layout);
 
   // A tensor computed on the host from checkpoint values (packed qk-norm params, the
   // interpolated pos embed, special tokens), cached under `key` like a checkpoint tensor.
@@ -51,6 +62,7 @@ class Weights {
   Context& ctx_;
   std::shared_ptr<const io::SafetensorsFile> file_;
   std::map<std::string, Tensor> cache_;
+  std::map<std::string, ops::GemmWeightTensors> gemm_cache_;
   bool streaming_ = false;
 };
 

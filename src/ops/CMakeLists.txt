@@ -4,6 +4,7 @@ add_library(vge_ops STATIC
   elementwise.cpp
   norm.cpp
   gemm.cpp
+  gemm_weight.cpp
   kcenter.cpp
   attention.cpp
   attention_prep.cpp

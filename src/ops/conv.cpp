@@ -40,16 +40,16 @@ std::vector<float> tile_bias(const std::vector<float>& bias, int64_t times) {
   return out;
 }
 
-void conv2d(Recorder& rec, const TensorView& x, const TensorView& weight, const TensorView* bias, const Conv2dShape& s,
+void conv2d(Recorder& rec, const TensorView& x, const GemmWeight& weight, const TensorView* bias, const Conv2dShape& s,
             const TensorView& y, Activation act) {
   require_nhwc(x, "conv2d", "x");
   require_nhwc(y, "conv2d", "y");
   const int64_t F = x.shape[0], H = x.shape[1], W = x.shape[2], C = x.shape[3];
   const int64_t OH = (H + 2 * s.pad - s.kh) / s.stride + 1, OW = (W + 2 * s.pad - s.kw) / s.stride + 1;
   const int64_t K = s.kh * s.kw * C;
-  require(weight.shape.size() == 2 && weight.shape[1] == K, "conv2d",
-          "weight must be [OC, " + std::to_string(K) + "], got " + shape_string(weight.shape));
-  const int64_t OC = weight.shape[0];
+  require(weight.K == K, "conv2d",
+          "weight must be [OC, " + std::to_string(K) + "], got " + shape_string({weight.N, weight.K}));
+  const int64_t OC = weight.N;
   require(y.shape == Shape({F, OH, OW, OC}), "conv2d",
           "y must be " + shape_string({F, OH, OW, OC}) + ", got " + shape_string(y.shape));
   const int64_t rows = F * OH * OW;
@@ -80,14 +80,14 @@ void conv2d(Recorder& rec, const TensorView& x, const TensorView& weight, const 
   rec.hold(std::move(col));
 }
 
-void conv_transpose2d(Recorder& rec, const TensorView& x, const TensorView& weight, const TensorView* bias, int64_t k,
+void conv_transpose2d(Recorder& rec, const TensorView& x, const GemmWeight& weight, const TensorView* bias, int64_t k,
                       const TensorView& y) {
   require_nhwc(x, "conv_transpose2d", "x");
   require_nhwc(y, "conv_transpose2d", "y");
   const int64_t F = x.shape[0], h = x.shape[1], w = x.shape[2], C = x.shape[3];
-  require(weight.shape.size() == 2 && weight.shape[1] == C && weight.shape[0] % (k * k) == 0, "conv_transpose2d",
-          "weight must be [k*k*OC, C], got " + shape_string(weight.shape));
-  const int64_t OC = weight.shape[0] / (k * k);
+  require(weight.K == C && weight.N % (k * k) == 0, "conv_transpose2d",
+          "weight must be [k*k*OC, C], got " + shape_string({weight.N, weight.K}));
+  const int64_t OC = weight.N / (k * k);
   require(y.shape == Shape({F, h * k, w * k, OC}), "conv_transpose2d",
           "y must be " + shape_string({F, h * k, w * k, OC}) + ", got " + shape_string(y.shape));
   if (F * h * w == 0) return;

@@ -41,13 +41,22 @@ struct Conv2dShape {
   int64_t kh = 3, kw = 3, stride = 1, pad = 1;
 };
 
-// x [F, H, W, C], weight [OC, KH*KW*C] (conv_weight_to_gemm), y [F, OH, OW, OC].
-void conv2d(Recorder& rec, const TensorView& x, const TensorView& weight, const TensorView* bias,
+// x [F, H, W, C], weight [OC, KH*KW*C] (conv_weight_to_gemm; fp32 or quantised, ops/gemm_weight.h),
+// y [F, OH, OW, OC].
+void conv2d(Recorder& rec, const TensorView& x, const GemmWeight& weight, const TensorView* bias,
             const Conv2dShape& s, const TensorView& y, Activation act = Activation::None);
+inline void conv2d(Recorder& rec, const TensorView& x, const TensorView& weight, const TensorView* bias,
+                   const Conv2dShape& s, const TensorView& y, Activation act = Activation::None) {
+  conv2d(rec, x, GemmWeight(weight), bias, s, y, act);
+}
 
-// x [F, h, w, C], weight [k*k*OC, C], bias [k*k*OC] or null, y [F, h*k, w*k, OC].
-void conv_transpose2d(Recorder& rec, const TensorView& x, const TensorView& weight, const TensorView* bias, int64_t k,
+// x [F, h, w, C], weight [k*k*OC, C] (fp32 or quantised), bias [k*k*OC] or null, y [F, h*k, w*k, OC].
+void conv_transpose2d(Recorder& rec, const TensorView& x, const GemmWeight& weight, const TensorView* bias, int64_t k,
                       const TensorView& y);
+inline void conv_transpose2d(Recorder& rec, const TensorView& x, const TensorView& weight, const TensorView* bias,
+                             int64_t k, const TensorView& y) {
+  conv_transpose2d(rec, x, GemmWeight(weight), bias, k, y);
+}
 
 // x [F, IH, IW, C] → y [F, OH, OW, C].
 void resize_bilinear(Recorder& rec, const TensorView& x, const TensorView& y);

@@ -2,74 +2,213 @@
 
 #include <cstdio>
 #include <cstdlib>
+#include <cstring>
+#include <utility>
 
 #include "ops/common.h"
 
 namespace vge::ops {
 
-GemmTile gemm_tile(const Context& ctx) {
-  GemmTile t;
-  if (const char* env = std::getenv("VGGT_EDGE_GEMM_TILE")) {
-    unsigned a = 0, b = 0;
-    if (std::sscanf(env, "%ux%u", &a, &b) == 2 && a >= 1 && b >= 1 && a * b <= 64) return {a, b};
-    throw Error(std::string("VGGT_EDGE_GEMM_TILE=") + env + ": expected TMxTN with TM*TN <= 64, e.g. 4x4");
+const char* gemm_kernel_name(GemmKernel k) {
+  switch (k) {
+    case GemmKernel::Rotate: return "rotate";
+    case GemmKernel::Tiled: return "tiled";
+    case GemmKernel::KSplit: return "ksplit";
   }
-  (void)ctx;  // every device currently starts from the 4x4 register tile
-  return t;
+  return "?";
 }
 
-void linear(Recorder& rec, const TensorView& x, const TensorView& w, const TensorView* bias,
-            const TensorView& y, Activation act) {
+namespace {
+
+// Threads per side of a tiled workgroup and its K-slice.
+constexpr uint32_t kTiledBK = 16;
+
+uint32_t tiled_wg(const Context& ctx) { return ctx.caps().max_workgroup_invocations >= 256 ? 16 : 8; }
+
+// Register tiles measured best on llvmpipe (Mesa 22.3, 8 lanes, AVX-512 Zen 4; see the issue-3
+// note): every texel fetch is a call of ~45 instructions, so tiles are as large as spilling allows.
+GemmTile default_rotate_tile(WeightFormat f) {
+  switch (f) {
+    case WeightFormat::F32: return {16, 16};
+    case WeightFormat::F16: return {16, 8};   // its dequantised 8-value chunks spill at 16 columns
+    case WeightFormat::I8: return {16, 16};
+    case WeightFormat::I4: return {16, 8};    // 32 values per weight texel: 8 column sets fill the registers
+  }
+  return {16, 16};
+}
+
+// X is read as vec4 texels (RGBA32F): rows must be whole texels.
+bool rotate_supported(const Context& ctx, int64_t K) { return ctx.caps().subgroup_basic && K % 4 == 0; }
+
+}  // namespace
+
+GemmPlan gemm_plan(const Context& ctx, WeightFormat format, int64_t K, bool residual) {
+  GemmPlan p;
+  p.lanes = subgroup_width(ctx);
+  const bool cpu = ctx.caps().vk_type == VK_PHYSICAL_DEVICE_TYPE_CPU;
+  const bool rotate_ok = rotate_supported(ctx, K);
+  p.kernel = cpu && rotate_ok ? GemmKernel::Rotate : GemmKernel::Tiled;
+  if (const char* env = std::getenv("VGGT_EDGE_GEMM_KERNEL"); env && *env) {
+    const std::string v = env;
+    if (v == "rotate") {
+      if (!rotate_ok)
+        throw Error("VGGT_EDGE_GEMM_KERNEL=rotate: needs K % 4 == 0 (K=" + std::to_string(K) + ")");
+      p.kernel = GemmKernel::Rotate;
+    } else if (v == "tiled") {
+      p.kernel = GemmKernel::Tiled;
+    } else if (v == "ksplit") {
+      if (format != WeightFormat::F32 || residual)
+        throw Error("VGGT_EDGE_GEMM_KERNEL=ksplit: fp32 weights without residual epilogue only");
+      p.kernel = GemmKernel::KSplit;
+    } else {
+      throw Error("VGGT_EDGE_GEMM_KERNEL=" + v + ": expected rotate, tiled or ksplit");
+    }
+  }
+  p.tile = p.kernel == GemmKernel::Rotate ? default_rotate_tile(format) : GemmTile{4, 4};
+  if (const char* env = std::getenv("VGGT_EDGE_GEMM_TILE"); env && *env) {
+    unsigned a = 0, b = 0;
+    if (std::sscanf(env, "%ux%u", &a, &b) != 2 || a < 1 || b < 1 || a * b > 256)
+      throw Error(std::string("VGGT_EDGE_GEMM_TILE=") + env + ": expected TMxTN with TM*TN <= 256, e.g. 8x4");
+    p.tile = {a, b};
+  }
+  return p;
+}
+
+namespace {
+
+void check_rows_of(const TensorView& t, int64_t M, int64_t N, const char* what) {
+  require_f32(t, "linear", what);
+  require(!t.shape.empty() && t.shape.back() == N && leading_rows(t) == M, "linear",
+          std::string(what) + " " + shape_string(t.shape) + " must be [" + std::to_string(M) + ", " +
+              std::to_string(N) + "]");
+}
+
+std::string shader_name(const GemmPlan& p, WeightFormat f, int64_t K, bool packed) {
+  switch (p.kernel) {
+    case GemmKernel::Rotate: return std::string("gemm_rotate_") + weight_format_name(f) + (packed ? "_packed" : "");
+    case GemmKernel::Tiled: return std::string("gemm_tiled_") + weight_format_name(f);
+    case GemmKernel::KSplit: return K % 4 == 0 ? "gemm_f32_vec4" : "gemm_f32";
+  }
+  return "";
+}
+
+}  // namespace
+
+void linear(Recorder& rec, const TensorView& x, const GemmWeight& w, const TensorView* bias, const TensorView& y,
+            const LinearEpilogue& epi) {
   require_f32(x, "linear", "x");
-  require_f32(w, "linear", "weight");
-  require_f32(y, "linear", "y");
-  require(w.shape.size() == 2, "linear", "weight must be [N, K], got " + shape_string(w.shape));
-  const int64_t N = w.shape[0], K = w.shape[1];
+  const int64_t N = w.N, K = w.K;
   require(!x.shape.empty() && x.shape.back() == K, "linear",
-          "x " + shape_string(x.shape) + " does not end in K=" + std::to_string(K) + " of weight " + shape_string(w.shape));
+          "x " + shape_string(x.shape) + " does not end in K=" + std::to_string(K) + " of weight [" +
+              std::to_string(N) + ", " + std::to_string(K) + "]");
   const int64_t M = leading_rows(x);
-  require(!y.shape.empty() && y.shape.back() == N && leading_rows(y) == M, "linear",
-          "y " + shape_string(y.shape) + " must be [" + std::to_string(M) + ", " + std::to_string(N) + "]");
+  check_rows_of(y, M, N, "y");
   if (bias) {
     require_f32(*bias, "linear", "bias");
     require(bias->numel() == N, "linear", "bias must have " + std::to_string(N) + " elements");
   }
+  if (epi.gamma) {
+    require_f32(*epi.gamma, "linear", "gamma");
+    require(epi.gamma->numel() == N, "linear", "gamma must have " + std::to_string(N) + " elements");
+  }
+  if (epi.residual) check_rows_of(*epi.residual, M, N, "residual");
   if (M == 0 || N == 0) return;
   require(K > 0, "linear", "K must be positive");
+  require(w.data.size >= uint64_t(N * w.row_words) * 4, "linear", "weight data smaller than its shape");
 
   Context& ctx = rec.ctx();
   const auto& caps = ctx.caps();
-  const bool vec4 = K % 4 == 0;
-  const VkFormat fmt = vec4 ? VK_FORMAT_R32G32B32A32_SFLOAT : VK_FORMAT_R32_SFLOAT;
-  const uint64_t texel_floats = vec4 ? 4 : 1;
+  const GemmPlan plan = gemm_plan(ctx, w.format, K, epi.residual != nullptr);
+  const bool f32 = w.format == WeightFormat::F32;
+  require(w.packed_lanes == 0 || (plan.kernel == GemmKernel::Rotate && plan.lanes == w.packed_lanes), "linear",
+          "weight packed for the " + std::to_string(w.packed_lanes) + "-lane rotate kernel, but this call runs " +
+              gemm_kernel_name(plan.kernel) + " (upload weights after choosing VGGT_EDGE_GEMM_KERNEL)");
+
+  // Texel views: rotate reads X and weight rows 16 bytes at a time, tiled and ksplit-scalar a word at a time.
+  VkFormat wfmt;
+  if (plan.kernel == GemmKernel::Rotate || (plan.kernel == GemmKernel::KSplit && K % 4 == 0))
+    wfmt = f32 ? VK_FORMAT_R32G32B32A32_SFLOAT : VK_FORMAT_R32G32B32A32_UINT;
+  else
+    wfmt = f32 ? VK_FORMAT_R32_SFLOAT : VK_FORMAT_R32_UINT;
   const uint64_t range_floats = caps.max_storage_buffer_range / 4;
-  const uint64_t texel_limit = uint64_t(caps.max_texel_buffer_elements) * texel_floats;
-  require(uint64_t(N) * K <= std::min(range_floats, texel_limit), "linear",
-          "weight " + shape_string(w.shape) + " is larger than one binding; split N");
+  const uint64_t texel_words = (wfmt == VK_FORMAT_R32_SFLOAT || wfmt == VK_FORMAT_R32_UINT) ? 1 : 4;
+  require(uint64_t(N * w.row_words) <= std::min<uint64_t>(range_floats, uint64_t(caps.max_texel_buffer_elements) * texel_words),
+          "linear", "weight [" + std::to_string(N) + ", " + std::to_string(K) + "] is larger than one binding; split N");
 
-  const GemmTile tile = gemm_tile(ctx);
-  const uint32_t S = subgroup_width(ctx);
-  const Kernel& k = ctx.kernel({vec4 ? "gemm_f32_vec4" : "gemm_f32",
-                                {BindingKind::UniformTexel, BindingKind::UniformTexel, BindingKind::Storage, BindingKind::Storage},
-                                sizeof(GemmPush),
-                                {S, tile.tm, tile.tn, static_cast<uint32_t>(act)},
-                                S});
+  const uint32_t act = static_cast<uint32_t>(epi.act);
+  Groups per_chunk_groups;
+  uint32_t rows_per_group = 1;
+  KernelSpec spec;
+  spec.shader = shader_name(plan, w.format, K, w.packed_lanes != 0);
+  switch (plan.kernel) {
+    case GemmKernel::Rotate:
+      spec.bindings = {BindingKind::UniformTexel, BindingKind::UniformTexel, BindingKind::UniformTexel,
+                       BindingKind::Storage,      BindingKind::Storage,      BindingKind::Storage,
+                       BindingKind::Storage,      BindingKind::Storage};
+      spec.spec = {plan.lanes, plan.tile.tm, plan.tile.tn, act};
+      spec.required_subgroup_size = plan.lanes;  // one subgroup per workgroup
+      per_chunk_groups.x = ceil_div(N, uint64_t(plan.tile.tn) * plan.lanes);
+      rows_per_group = plan.tile.tm;
+      break;
+    case GemmKernel::Tiled: {
+      const uint32_t wg = tiled_wg(ctx);
+      spec.bindings = {BindingKind::UniformTexel, BindingKind::UniformTexel, BindingKind::UniformTexel,
+                       BindingKind::Storage,      BindingKind::Storage,      BindingKind::Storage,
+                       BindingKind::Storage,      BindingKind::Storage};
+      spec.spec = {wg, plan.tile.tm, plan.tile.tn, act, kTiledBK};
+      require(uint64_t(kTiledBK) * (wg * (plan.tile.tm + plan.tile.tn) + 2) * 4 <= caps.max_shared_memory, "linear",
+              "tile does not fit the device's shared memory");
+      per_chunk_groups.x = ceil_div(N, uint64_t(wg) * plan.tile.tn);
+      rows_per_group = wg * plan.tile.tm;
+      break;
+    }
+    case GemmKernel::KSplit:
+      spec.bindings = {BindingKind::UniformTexel, BindingKind::UniformTexel, BindingKind::Storage, BindingKind::Storage};
+      spec.spec = {plan.lanes, plan.tile.tm, plan.tile.tn, act};
+      spec.required_subgroup_size = plan.lanes;
+      per_chunk_groups.x = ceil_div(N, plan.tile.tn);
+      rows_per_group = plan.tile.tm;
+      break;
+  }
+  spec.push_size = sizeof(GemmPush);
+  const Kernel& kern = ctx.kernel(spec);
 
-  // Split M so X and Y chunks fit one binding; 64-row multiples keep offsets aligned.
-  const uint64_t per_row = uint64_t(std::max(K, N));
-  int64_t chunk = int64_t(std::min(range_floats, texel_limit) / per_row);
+  // Split M so that X, Y and R chunks each fit one binding; 64-row multiples keep offsets aligned.
+  const uint64_t x_limit = std::min<uint64_t>(range_floats, caps.max_texel_buffer_elements);
+  int64_t chunk = int64_t(std::min(x_limit / uint64_t(K), range_floats / uint64_t(N)));
   require(chunk >= 1, "linear", "one row of x or y is larger than a binding");
-  chunk = std::min<int64_t>(chunk, int64_t(caps.max_workgroup_count[1]) * tile.tm);
+  chunk = std::min<int64_t>(chunk, int64_t(std::min(caps.max_workgroup_count[0], caps.max_workgroup_count[1])) * rows_per_group);
   if (chunk >= 64) chunk -= chunk % 64;
+
+  uint32_t flags = (bias ? kGemmBias : 0u) | (w.has_mean ? kGemmMean : 0u) | (epi.residual ? kGemmResidual : 0u) |
+                   (epi.gamma ? kGemmGamma : 0u);
   const TensorView x2 = x.reshaped({M, K}), y2 = y.reshaped({M, N});
+  const TensorView r2 = epi.residual ? epi.residual->reshaped({M, N}) : y2;
+  const BufferSpan groups_span = w.groups.size ? w.groups : w.data;
   const std::string shape = std::to_string(M) + "x" + std::to_string(N) + "x" + std::to_string(K);
   for (int64_t m0 = 0; m0 < M; m0 += chunk) {
     const int64_t m = std::min(chunk, M - m0);
-    GemmPush push{uint32_t(m), uint32_t(N), uint32_t(K), uint32_t(N), bias ? 1u : 0u};
-    const TensorView xs = x2.rows(m0, m), ys = y2.rows(m0, m);
-    rec.dispatch(k, {Binding(xs.span, fmt), Binding(w.span, fmt), bias ? bias->span : ys.span, ys.span},
-                 push, {ceil_div(N, tile.tn), ceil_div(m, tile.tm)},
-                 {"linear", shape, 2.0 * m * N * K, 4.0 * (double(m) * K + double(N) * K + double(m) * N)});
+    const TensorView xs = x2.rows(m0, m), ys = y2.rows(m0, m), rs = r2.rows(m0, m);
+    GemmPush push{uint32_t(m),           uint32_t(N),          uint32_t(K),
+                  uint32_t(N),           uint32_t(N),          uint32_t(w.row_words),
+                  uint32_t(w.n_groups),  uint32_t(w.group_size), flags};
+    Groups g = per_chunk_groups;
+    g.y = ceil_div(m, rows_per_group);
+    if (plan.kernel == GemmKernel::Rotate) std::swap(g.x, g.y);  // rotate walks M along x (see the shader)
+    const DispatchInfo info{"linear", shape + ":" + weight_format_name(w.format) + ":" + gemm_kernel_name(plan.kernel),
+                            2.0 * m * N * K,
+                            4.0 * double(m) * K + double(w.device_bytes()) + 4.0 * double(m) * N * (epi.residual ? 2 : 1)};
+    if (plan.kernel == GemmKernel::KSplit) {
+      rec.dispatch(kern, {Binding(xs.span, K % 4 == 0 ? VK_FORMAT_R32G32B32A32_SFLOAT : VK_FORMAT_R32_SFLOAT),
+                          Binding(w.data, wfmt), bias ? bias->span : ys.span, ys.span},
+                   push, g, info);
+      continue;
+    }
+    rec.dispatch(kern,
+                 {Binding(xs.span, plan.kernel == GemmKernel::Rotate ? VK_FORMAT_R32G32B32A32_SFLOAT : VK_FORMAT_R32_SFLOAT), Binding(w.data, wfmt), Binding(groups_span, VK_FORMAT_R32_UINT),
+                  bias ? bias->span : ys.span, w.channel.size ? w.channel : ys.span,
+                  epi.gamma ? epi.gamma->span : ys.span, rs.span, ys.span},
+                 push, g, info);
   }
 }
 

@@ -1,7 +1,17 @@
 #pragma once
-// Linear layers Y = X·Wᵀ (+bias) (+GELU) in the nn.Linear layout (shaders/gemm.comp).
+// Linear layers in the nn.Linear layout with fused epilogues:
+//   Y = X·Ŵᵀ (+bias) (+GELU | ReLU) (then Y = R + γ ⊙ Y: residual + LayerScale, R may be Y itself)
+// Ŵ in fp32, fp16, int8 or int4 (ops/gemm_weight.h), fp32 activations, fp32 accumulation.
+// One op, three kernels, chosen per device (gemm_plan):
+//   rotate  shaders/gemm_rotate.comp register tiles, lanes split N and walk K in a lane-rotated
+//                                    order (no cross-lane traffic): CPU devices (llvmpipe), K % 4 == 0
+//   tiled   shaders/gemm_tiled.comp  shared-memory tiles: GPUs, and K % 4 != 0
+//   ksplit  shaders/gemm.comp        the first llvmpipe design (lanes split K): fp32, no residual;
+//                                    only when asked for (benchmark comparisons)
+// VGGT_EDGE_GEMM_KERNEL=rotate|tiled|ksplit and VGGT_EDGE_GEMM_TILE=TMxTN override the choice.
 #include <string>
 
+#include "ops/gemm_weight.h"
 #include "runtime/recorder.h"
 #include "runtime/tensor.h"
 
@@ -9,24 +19,55 @@ namespace vge::ops {
 
 enum class Activation : uint32_t { None = 0, Gelu = 1, Relu = 2 };
 
+// Mirrors the push block of gemm_rotate.comp / gemm_tiled.comp.
 struct GemmPush {
   uint32_t M;
   uint32_t N;
   uint32_t K;
   uint32_t ldy;
-  uint32_t has_bias;
+  uint32_t ldr;         // residual row stride (floats)
+  uint32_t w_words;     // 32-bit words per weight row
+  uint32_t groups;      // int4: groups per row
+  uint32_t group_size;  // int4: G
+  uint32_t flags;       // GemmFlags
 };
 static_assert(sizeof(GemmPush) <= 128);
 
-// Register tile of one workgroup; chosen from the device (gemm_tile()) unless
-// VGGT_EDGE_GEMM_TILE=TMxTN overrides it (benchmarks, experiments).
+enum GemmFlags : uint32_t { kGemmBias = 1, kGemmMean = 2, kGemmResidual = 4, kGemmGamma = 8 };
+
+enum class GemmKernel : uint8_t { Rotate, Tiled, KSplit };
+const char* gemm_kernel_name(GemmKernel k);
+
+// Register tile (rotate: a workgroup's TM rows × TN·lanes columns; tiled and ksplit: per thread / per workgroup).
 struct GemmTile {
   uint32_t tm = 4, tn = 4;
 };
-GemmTile gemm_tile(const Context& ctx);
 
-// x [.., K] (leading dims flattened to M), w [N, K], bias [N] or null, y [.., N] with M rows.
-void linear(Recorder& rec, const TensorView& x, const TensorView& w, const TensorView* bias,
-            const TensorView& y, Activation act = Activation::None);
+struct GemmPlan {
+  GemmKernel kernel = GemmKernel::Rotate;
+  GemmTile tile;
+  uint32_t lanes = 8;  // rotate, ksplit: the subgroup size (one subgroup per workgroup)
+};
+// The device's choice for a weight format and K (see the header comment); throws when an
+// override asks for a kernel that cannot run the case.
+GemmPlan gemm_plan(const Context& ctx, WeightFormat format, int64_t K, bool residual);
+
+struct LinearEpilogue {
+  Activation act = Activation::None;
+  const TensorView* residual = nullptr;  // R [.., N] with M rows; may be y itself (in-place residual)
+  const TensorView* gamma = nullptr;     // γ [N] (LayerScale); applied before the residual add
+
+  LinearEpilogue() = default;
+  LinearEpilogue(Activation a) : act(a) {}  // NOLINT: an activation alone is an epilogue
+};
+
+// x [.., K] (leading dims flattened to M), w [N, K] in any format, bias [N] or null, y [.., N].
+void linear(Recorder& rec, const TensorView& x, const GemmWeight& w, const TensorView* bias, const TensorView& y,
+            const LinearEpilogue& epilogue = {});
+// fp32 weight [N, K] (an nn.Linear weight as is).
+inline void linear(Recorder& rec, const TensorView& x, const TensorView& w, const TensorView* bias,
+                   const TensorView& y, Activation act = Activation::None) {
+  linear(rec, x, GemmWeight(w), bias, y, LinearEpilogue(act));
+}
 
 }  // namespace vge::ops

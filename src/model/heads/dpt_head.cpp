@@ -16,8 +16,7 @@ Conv Conv::load(Weights& w, const std::string& prefix, int64_t stride, int64_t p
   c.out = s[0];
   c.in = s[1];
   c.shape = {s[2], s[3], stride, pad};
-  c.weight = &w.derived(prefix + ".weight@gemm", {c.out, s[2] * s[3] * c.in},
-                        ops::conv_weight_to_gemm(w.host(prefix + ".weight"), c.out, c.in, s[2], s[3]));
+  c.weight = &w.gemm(prefix + ".weight", quant::GemmLayout::Conv2d);  // [OC, KH*KW*C]
   if (bias) c.bias = &w.get(prefix + ".bias", {c.out});
   return c;
 }
@@ -31,8 +30,7 @@ Conv Conv::load_transpose(Weights& w, const std::string& prefix) {
   c.out = s[1];
   const int64_t k = s[2];
   c.shape = {k, k, k, 0};
-  c.weight = &w.derived(prefix + ".weight@gemm", {k * k * c.out, c.in},
-                        ops::conv_transpose_weight_to_gemm(w.host(prefix + ".weight"), c.in, c.out, k));
+  c.weight = &w.gemm(prefix + ".weight", quant::GemmLayout::ConvTranspose2d);  // [k*k*OC, C]
   c.bias = &w.derived(prefix + ".bias@gemm", {k * k * c.out}, ops::tile_bias(w.host(prefix + ".bias"), k * k));
   return c;
 }

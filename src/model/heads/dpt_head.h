@@ -19,7 +19,7 @@ namespace vge::model {
 
 // nn.Conv2d / nn.ConvTranspose2d with the weight prepared in the GEMM layout.
 struct Conv {
-  const Tensor* weight = nullptr;  // [OC, KH*KW*C] (conv) or [k*k*OC, C] (transpose)
+  const ops::GemmWeight* weight = nullptr;  // [OC, KH*KW*C] (conv) or [k*k*OC, C] (transpose); fp32 or quantised
   const Tensor* bias = nullptr;
   ops::Conv2dShape shape;
   int64_t in = 0, out = 0;

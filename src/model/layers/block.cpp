@@ -9,12 +9,12 @@ namespace vge::model {
 
 Linear Linear::load(Weights& w, const std::string& prefix, bool has_bias) {
   Linear l;
-  l.weight = &w.get(prefix + ".weight");
-  if (l.weight->shape().size() != 2)
-    throw Error(w.file().path().string() + ": " + prefix + ".weight: got " + shape_string(l.weight->shape()) +
+  if (w.shape(prefix + ".weight").size() != 2)
+    throw Error(w.file().path().string() + ": " + prefix + ".weight: got " + shape_string(w.shape(prefix + ".weight")) +
                 ", expected [out, in]");
-  l.out = l.weight->shape()[0];
-  l.in = l.weight->shape()[1];
+  l.weight = &w.gemm(prefix + ".weight", quant::GemmLayout::Linear);
+  l.out = l.weight->N;
+  l.in = l.weight->K;
   if (has_bias) l.bias = &w.get(prefix + ".bias", {l.out});
   return l;
 }
@@ -22,6 +22,14 @@ Linear Linear::load(Weights& w, const std::string& prefix, bool has_bias) {
 void Linear::forward(Recorder& rec, const TensorView& x, const TensorView& y, ops::Activation act) const {
   const TensorView b = bias ? bias->view() : TensorView{};
   ops::linear(rec, x, *weight, bias ? &b : nullptr, y, act);
+}
+
+void Linear::forward_residual(Recorder& rec, const TensorView& x, const TensorView& x_res, const Tensor* gamma) const {
+  const TensorView b = bias ? bias->view() : TensorView{}, g = gamma ? gamma->view() : TensorView{};
+  ops::LinearEpilogue epi;
+  epi.residual = &x_res;
+  epi.gamma = gamma ? &g : nullptr;
+  ops::linear(rec, x, *weight, bias ? &b : nullptr, x_res, epi);
 }
 
 LayerNorm LayerNorm::load(Weights& w, const std::string& prefix, float eps) {
@@ -60,7 +68,7 @@ Block Block::load(Weights& w, const std::string& p, int64_t dim, int64_t heads, 
   b.proj = Linear::load(w, p + ".attn.proj");
   b.mlp = Mlp::load(w, p + ".mlp");
   if (b.qkv.out != 3 * dim || b.qkv.in != dim)
-    throw Error(w.file().path().string() + ": " + p + ".attn.qkv.weight: got " + shape_string(b.qkv.weight->shape()) +
+    throw Error(w.file().path().string() + ": " + p + ".attn.qkv.weight: got " + shape_string({b.qkv.out, b.qkv.in}) +
                 ", expected " + shape_string({3 * dim, dim}));
   if (qk_norm) {
     // q_norm/k_norm are nn.LayerNorm(head_dim) (eps 1e-5); the kernel takes [weight | bias].
@@ -87,7 +95,7 @@ void Block::forward(Recorder& rec, const TensorView& x, BlockWorkspace& ws, cons
   const int64_t B = x.shape[0], N = x.shape[1], M = B * N;
   if (M > ws.rows) throw Error("Block: workspace too small");
   const TensorView normed = ws.normed.view().rows(0, M), qkv_v = ws.qkv.view().rows(0, M),
-                   att = ws.attn.view().rows(0, M), prj = ws.proj.view().rows(0, M),
+                   att = ws.attn.view().rows(0, M),
                    hid = ws.hidden.view().rows(0, M).reshaped({M, mlp.fc1.out});
   const TensorView x2 = x.reshaped({M, dim});
 
@@ -101,16 +109,12 @@ void Block::forward(Recorder& rec, const TensorView& x, BlockWorkspace& ws, cons
                       rope ? &table : nullptr, rope ? rope->max_pos : 0, rope ? rope->grid : ops::TokenGrid{});
   }
   ops::attention_qkv(rec, qkv_v.reshaped({B, N, 3 * dim}), heads, att.reshaped({B, N, dim}));
-  proj.forward(rec, att, prj);
-  if (ls1) ops::mul(rec, prj, *ls1, prj);
-  ops::add(rec, x2, prj, x2);
+  proj.forward_residual(rec, att, x2, ls1);  // x2 += ls1 ⊙ proj(att), one fused GEMM epilogue
 
   // x = x + ls2(mlp(norm2(x)))
   norm2.forward(rec, x2, normed);
   mlp.fc1.forward(rec, normed, hid, ops::Activation::Gelu);
-  mlp.fc2.forward(rec, hid, prj);
-  if (ls2) ops::mul(rec, prj, *ls2, prj);
-  ops::add(rec, x2, prj, x2);
+  mlp.fc2.forward_residual(rec, hid, x2, ls2);  // x2 += ls2 ⊙ fc2(hid)
 }
 
 }  // namespace vge::model

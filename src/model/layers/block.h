@@ -12,14 +12,16 @@
 
 namespace vge::model {
 
-// nn.Linear: weight [out, in], bias [out] (optional).
+// nn.Linear: weight [out, in] (fp32 or quantised: Weights::gemm), bias [out] (optional).
 struct Linear {
-  const Tensor* weight = nullptr;
+  const ops::GemmWeight* weight = nullptr;
   const Tensor* bias = nullptr;
   int64_t in = 0, out = 0;
 
   static Linear load(Weights& w, const std::string& prefix, bool has_bias = true);
   void forward(Recorder& rec, const TensorView& x, const TensorView& y, ops::Activation act = ops::Activation::None) const;
+  // x_res += gamma ⊙ (x·Wᵀ + b), fused in the GEMM epilogue (Block's `x = x + ls(...)`; gamma may be null).
+  void forward_residual(Recorder& rec, const TensorView& x, const TensorView& x_res, const Tensor* gamma) const;
 };
 
 // nn.LayerNorm(dim, eps): weight, bias [dim].

@@ -14,7 +14,7 @@ DinoVisionTransformer::DinoVisionTransformer(Weights& w, const std::string& pref
   if (w.shape(conv) != Shape{C, 3, ps, ps})
     throw Error(w.file().path().string() + ": " + conv + ": got " + shape_string(w.shape(conv)) + ", expected " +
                 shape_string({C, 3, ps, ps}));
-  patch_proj_.weight = &w.derived(conv + "@gemm", {C, 3 * ps * ps}, w.host(conv));
+  patch_proj_.weight = &w.gemm(conv, quant::GemmLayout::Linear);
   patch_proj_.bias = &w.get(prefix + ".patch_embed.proj.bias", {C});
   patch_proj_.in = 3 * ps * ps;
   patch_proj_.out = C;

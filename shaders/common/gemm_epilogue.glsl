@@ -1,0 +1,21 @@
+// The fused epilogue of the GEMM shaders (gemm_rotate.comp, gemm_tiled.comp), after the fp32
+// sum v = Σk X[m,k]·Ŵ[n,k] of one output:  (+ bias[n]) → GELU | ReLU → (· γ[n]) → (+ R[m, n]) → Y.
+// Expects: ACT (spec constant), pc.flags / pc.ldr / pc.ldy, and the buffers bias, gamma, res, y.
+#ifndef VGE_GEMM_EPILOGUE_GLSL
+#define VGE_GEMM_EPILOGUE_GLSL
+
+const uint GEMM_HAS_BIAS = 1u;
+const uint GEMM_HAS_MEAN = 2u;      // int8: Ŵ = q·s + μ
+const uint GEMM_HAS_RESIDUAL = 4u;  // Y = R + ...
+const uint GEMM_HAS_GAMMA = 8u;     // LayerScale γ
+
+void gemm_store(uint m, uint n, float v) {
+  if ((pc.flags & GEMM_HAS_BIAS) != 0u) v += bias[n];
+  if (ACT == 1u) v = vge_gelu(v);
+  if (ACT == 2u) v = max(v, 0.0);
+  if ((pc.flags & GEMM_HAS_GAMMA) != 0u) v *= gamma[n];
+  if ((pc.flags & GEMM_HAS_RESIDUAL) != 0u) v += res[m * pc.ldr + n];
+  y[m * pc.ldy + n] = v;
+}
+
+#endif

@@ -1,0 +1,241 @@
+// `vggt-edge bench gemm`: Y = X·Ŵᵀ + b (nn.Linear) with weights in fp32 / fp16 / int8 / int4 on
+// the device, and in the same run the fp32 product on all CPU cores with Eigen and OpenBLAS
+// sgemm (the CPU ceiling of LAVAPIPE_NOTES), with the ratios. The kernel is checked against
+// the product with its own (dequantised) weights; the quantisation error against fp32 is
+// reported next to it. Kernel / tile: VGGT_EDGE_GEMM_KERNEL, VGGT_EDGE_GEMM_TILE (ops/gemm.h).
+#include <Eigen/Core>
+#include <cblas.h>
+#include <cmath>
+#include <cstdio>
+#include <iostream>
+#include <memory>
+#include <nlohmann/json.hpp>
+#include <thread>
+
+#include "cli/bench_util.h"
+#include "cli/commands.h"
+#include "ops/gemm.h"
+#include "quant/weight_quant.h"
+#include "runtime/context.h"
+#include "runtime/recorder.h"
+#include "runtime/vk_check.h"
+
+namespace vge::cli {
+
+namespace {
+
+using RowMajor = Eigen::Matrix<float, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
+
+struct GemmArgs {
+  int64_t m = 1374, n = 3072, k = 1024;
+  int repeat = 5;
+  bool json = false;
+  bool bias = true;
+  bool residual = false;  // fused residual + LayerScale epilogue
+  std::string weights = "f32";
+  int64_t group = 64;
+  bool int4_offset = true;
+  bool plain = false;  // f32: the unprepared [N, K] tensor instead of the device's packed order
+};
+
+// The device weight for the format and the fp32 values it represents (what the kernel multiplies by).
+struct BenchWeight {
+  Tensor f32;
+  ops::GemmWeightTensors quant;
+  ops::GemmWeight view;
+  std::vector<float> effective;
+};
+
+BenchWeight make_weight(Context& ctx, const GemmArgs& a, ops::WeightFormat f, const std::vector<float>& wh) {
+  BenchWeight b;
+  switch (f) {
+    case ops::WeightFormat::F32:
+      if (a.plain) {  // the nn.Linear weight as is (what ad-hoc fp32 weights use)
+        b.f32 = Tensor::from_host(ctx, {a.n, a.k}, wh.data(), "w");
+        b.view = b.f32.view();
+      } else {  // prepared once for the device (what the model's weights use)
+        b.quant = ops::upload_weight_f32(ctx, wh.data(), a.n, a.k, "w");
+        b.view = b.quant.weight;
+      }
+      b.effective = wh;
+      break;
+    case ops::WeightFormat::F16: {
+      std::vector<uint16_t> h(wh.size());
+      b.effective.resize(wh.size());
+      for (size_t i = 0; i < wh.size(); ++i) {
+        h[i] = f32_to_f16(wh[i]);
+        b.effective[i] = f16_to_f32(h[i]);
+      }
+      b.quant = ops::upload_weight_f16(ctx, h.data(), a.n, a.k, "w.f16");
+      b.view = b.quant.weight;
+      break;
+    }
+    case ops::WeightFormat::I8: {
+      const auto q = quant::quantize_int8(wh, a.n, a.k);
+      b.quant = ops::upload_weight_i8(ctx, q.q.data(), q.scale.data(), q.mean.empty() ? nullptr : q.mean.data(), a.n,
+                                      a.k, "w.int8");
+      b.view = b.quant.weight;
+      b.effective = quant::dequantize(q);
+      break;
+    }
+    case ops::WeightFormat::I4: {
+      const auto q = quant::quantize_int4(wh, a.n, a.k, a.group, a.int4_offset);
+      b.quant = ops::upload_weight_i4(ctx, q.packed.data(), q.params.data(), a.n, a.k, a.group, "w.int4");
+      b.view = b.quant.weight;
+      b.effective = quant::dequantize(q);
+      break;
+    }
+  }
+  return b;
+}
+
+void bench_gemm(const GemmArgs& a) {
+  ops::WeightFormat fmt;
+  if (!ops::parse_weight_format(a.weights, fmt)) throw Error("--weights " + a.weights + ": expected f32, f16, int8 or int4");
+  const int threads = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  Eigen::setNbThreads(threads);
+  auto xh = random_floats(size_t(a.m * a.k), 1), wh = random_floats(size_t(a.n * a.k), 2),
+       bh = random_floats(size_t(a.n), 3), gh = random_floats(size_t(a.n), 4), rh = random_floats(size_t(a.m * a.n), 5);
+
+  Context ctx;
+  const BenchWeight w = make_weight(ctx, a, fmt, wh);
+  const ops::GemmPlan plan = ops::gemm_plan(ctx, fmt, a.k, a.residual);
+  Tensor x = Tensor::from_host(ctx, {a.m, a.k}, xh.data(), "x");
+  Tensor b = Tensor::from_host(ctx, {a.n}, bh.data(), "b");
+  Tensor gamma = Tensor::from_host(ctx, {a.n}, gh.data(), "gamma");
+  Tensor res = Tensor::from_host(ctx, {a.m, a.n}, rh.data(), "residual");
+  Tensor y(ctx, {a.m, a.n}, DType::F32, "y");
+  Recorder rec(ctx);
+  const TensorView bv = b.view(), gv = gamma.view(), rv = res.view();
+  ops::LinearEpilogue epi;
+  if (a.residual) {
+    epi.residual = &rv;
+    epi.gamma = &gv;
+  }
+  auto once = [&] {
+    ops::linear(rec, x, w.view, a.bias ? &bv : nullptr, y, epi);
+    rec.run();
+  };
+  once();  // warm-up: pipeline compilation, first touch of memory
+  std::vector<double> wall, gpu;
+  for (int i = 0; i < a.repeat; ++i) {
+    wall.push_back(time_s(once));
+    double us = 0;
+    for (auto& r : rec.records()) us += r.gpu_us;
+    gpu.push_back(us * 1e-6);
+  }
+  const double flops = 2.0 * a.m * a.n * a.k;
+  const double t_wall = median(wall), t_gpu = median(gpu);
+
+  // Eigen on the CPU, all cores: the fp32 product, same layout (the speed reference).
+  Eigen::Map<const RowMajor> X(xh.data(), a.m, a.k), W(wh.data(), a.n, a.k);
+  Eigen::Map<const Eigen::RowVectorXf> B(bh.data(), a.n);
+  RowMajor Y(a.m, a.n);
+  auto ref_once = [&] {
+    Y.noalias() = X * W.transpose();
+    if (a.bias) Y.rowwise() += B;
+  };
+  ref_once();
+  std::vector<double> ref;
+  for (int i = 0; i < a.repeat; ++i) ref.push_back(time_s(ref_once));
+  const double t_ref = median(ref);
+
+  // OpenBLAS sgemm (runtime-dispatched kernels for this CPU): the CPU ceiling.
+  std::vector<float> yb(size_t(a.m * a.n));
+  auto blas_once = [&] {
+    cblas_sgemm(CblasRowMajor, CblasNoTrans, CblasTrans, int(a.m), int(a.n), int(a.k), 1.0f, xh.data(), int(a.k),
+                wh.data(), int(a.k), 0.0f, yb.data(), int(a.n));
+  };
+  blas_once();
+  std::vector<double> blas;
+  for (int i = 0; i < a.repeat; ++i) blas.push_back(time_s(blas_once));
+  const double t_blas = median(blas);
+
+  // Agreement: with the kernel's own weights (a benchmark of a wrong kernel is worthless), and
+  // the quantisation error against the fp32 product.
+  Eigen::Map<const RowMajor> Wq(w.effective.data(), a.n, a.k);
+  RowMajor Yq = X * Wq.transpose();
+  if (a.bias) Yq.rowwise() += B;
+  auto finish = [&](RowMajor& m) {
+    if (!a.residual) return;
+    Eigen::Map<const Eigen::RowVectorXf> G(gh.data(), a.n);
+    Eigen::Map<const RowMajor> R(rh.data(), a.m, a.n);
+    m = R + (m.array().rowwise() * G.array()).matrix();
+  };
+  RowMajor Yf = Y;
+  finish(Yq);
+  finish(Yf);
+  auto yh = y.to_host(ctx);
+  double max_err = 0, max_ref = 0, q_se = 0, q_ss = 0;
+  for (int64_t i = 0; i < a.m * a.n; ++i) {
+    max_err = std::max(max_err, double(std::fabs(yh[i] - Yq.data()[i])));
+    max_ref = std::max(max_ref, double(std::fabs(Yq.data()[i])));
+    const double d = double(yh[i]) - Yf.data()[i];
+    q_se += d * d;
+    q_ss += double(Yf.data()[i]) * Yf.data()[i];
+  }
+
+  const double gflops = flops / t_wall * 1e-9, ref_gflops = flops / t_ref * 1e-9, blas_gflops = flops / t_blas * 1e-9;
+  nlohmann::json out{
+      {"op", "gemm"},
+      {"m", a.m}, {"n", a.n}, {"k", a.k},
+      {"weights", ops::weight_format_name(fmt)},
+      {"group", fmt == ops::WeightFormat::I4 ? a.group : 0},
+      {"epilogue", a.residual ? "bias+residual+layerscale" : (a.bias ? "bias" : "none")},
+      {"kernel", ops::gemm_kernel_name(plan.kernel)},
+      {"packed", w.view.packed_lanes != 0},
+      {"tile", std::to_string(plan.tile.tm) + "x" + std::to_string(plan.tile.tn)},
+      {"device", ctx.caps().name},
+      {"weight_bytes", w.view.device_bytes()},
+      {"repeat", a.repeat},
+      {"ms", t_wall * 1e3},
+      {"gflops", gflops},
+      {"gpu_ms", t_gpu * 1e3},
+      {"gpu_gflops", t_gpu > 0 ? flops / t_gpu * 1e-9 : 0.0},
+      {"reference", "eigen"},
+      {"reference_threads", threads},
+      {"reference_ms", t_ref * 1e3},
+      {"reference_gflops", ref_gflops},
+      {"ratio", gflops / ref_gflops},
+      {"openblas_gflops", blas_gflops},
+      {"ratio_openblas", gflops / blas_gflops},
+      {"max_rel_err", max_ref > 0 ? max_err / max_ref : max_err},
+      {"quant_rel_rmse_vs_f32", q_ss > 0 ? std::sqrt(q_se / q_ss) : 0.0},
+  };
+  if (a.json) {
+    std::cout << out.dump(2) << "\n";
+    return;
+  }
+  std::printf("gemm %lldx%lldx%lld (Y = X·Wᵀ%s%s) weights %s%s (%s) on %s, kernel %s %s, median of %d\n",
+              (long long)a.m, (long long)a.n, (long long)a.k, a.bias ? " + b" : "",
+              a.residual ? ", Y = R + γ⊙Y" : "", ops::weight_format_name(fmt), w.view.packed_lanes ? " packed" : "",
+              format_bytes(w.view.device_bytes()).c_str(), ctx.caps().name.c_str(), ops::gemm_kernel_name(plan.kernel),
+              out["tile"].get<std::string>().c_str(), a.repeat);
+  std::printf("  vulkan : %9.2f ms  %7.2f GFLOP/s  (GPU timestamps %.2f ms)\n", t_wall * 1e3, gflops, t_gpu * 1e3);
+  std::printf("  eigen  : %9.2f ms  %7.2f GFLOP/s  (%d threads, fp32)\n", t_ref * 1e3, ref_gflops, threads);
+  std::printf("  openblas:%9.2f ms  %7.2f GFLOP/s  (sgemm fp32, no bias)\n", t_blas * 1e3, blas_gflops);
+  std::printf("  ratio  : %.3f of Eigen, %.3f of OpenBLAS   max rel err %.2e (vs own weights), rel RMSE %.2e vs fp32\n",
+              gflops / ref_gflops, gflops / blas_gflops, out["max_rel_err"].get<double>(),
+              out["quant_rel_rmse_vs_f32"].get<double>());
+}
+
+}  // namespace
+
+void add_bench_gemm(CLI::App* bench) {
+  auto g = std::make_shared<GemmArgs>();
+  auto* gemm = bench->add_subcommand("gemm", "Y = X·Wᵀ + b (nn.Linear), fp32/fp16/int8/int4 weights, vs Eigen and OpenBLAS");
+  gemm->add_option("--m", g->m, "rows of X (tokens)")->check(CLI::PositiveNumber);
+  gemm->add_option("--n", g->n, "output features")->check(CLI::PositiveNumber);
+  gemm->add_option("--k", g->k, "input features")->check(CLI::PositiveNumber);
+  gemm->add_option("--repeat", g->repeat, "timed repetitions (median reported)")->check(CLI::PositiveNumber);
+  gemm->add_option("--weights", g->weights, "weight format on the device: f32, f16, int8, int4");
+  gemm->add_option("--group", g->group, "int4: group size along K (32, 64, 128)")->check(CLI::IsMember({32, 64, 128}));
+  gemm->add_flag("!--no-offset", g->int4_offset, "int4: symmetric groups (scale only)");
+  gemm->add_flag("--plain", g->plain, "f32: use the [N, K] tensor as is, not the device's prepared order");
+  gemm->add_flag("!--no-bias", g->bias, "leave out the bias");
+  gemm->add_flag("--residual", g->residual, "fused epilogue Y = R + γ ⊙ (X·Wᵀ + b) (Block's LayerScale residual)");
+  gemm->add_flag("--json", g->json, "machine-readable output");
+  gemm->callback([g] { bench_gemm(*g); });
+}
+
+}  // namespace vge::cli

@@ -1,0 +1,14 @@
+# pipeline: `reconstruct` end to end (frame choice -> preprocessing -> VGGT -> exports
+# -> ground-truth evaluation) as a library, so the CLI, the demo and the tests share it.
+add_library(vge_pipeline STATIC
+  weights_locator.cpp
+  staged_output_dir.cpp
+  frame_choice.cpp
+  frame_geometry.cpp
+  point_cloud_builder.cpp
+  scene_exports.cpp
+  ground_truth_eval.cpp
+  reconstruct.cpp
+  demo.cpp)
+target_include_directories(vge_pipeline PUBLIC ${PROJECT_SOURCE_DIR}/src ${PROJECT_SOURCE_DIR}/include)
+target_link_libraries(vge_pipeline PUBLIC vge_model vge_select vge_eval vge_io)

@@ -1,0 +1,45 @@
+#pragma once
+// `vggt-edge quantize --scheme int8|int4`: a checkpoint → ONE quantised safetensors file
+// (quant/quantized_file.h), streaming: one tensor at a time is read from the mmap'd source
+// (its pages dropped after), quantised and appended to the output. Peak host memory is a
+// small multiple of the largest tensor.
+//
+// Quantised: every tensor named `*.weight` of rank 2 (nn.Linear) or 4 (convs) with at least
+// `min_params` values — DINO, aggregator blocks, camera trunk and heads, DPT heads, track head.
+// Everything else (biases, norms, LayerScale, tokens, positional embeddings, small weights)
+// stays as stored.
+#include <cstdint>
+#include <filesystem>
+#include <functional>
+#include <string>
+
+#include "quant/quantized_file.h"
+
+namespace vge::quant {
+
+struct QuantizeOptions {
+  Scheme scheme = Scheme::Int8;
+  int64_t group = 64;       // int4: 32, 64 or 128
+  bool int4_offset = true;  // int4: (scale, offset) per group; false: symmetric scale only
+  bool int8_mean = true;    // int8: per-row means where they shrink the range (stored as <w>.mean)
+  // Weights below this stay fp32 (e.g. the camera head's embed_pose [.., 9]): they are a few
+  // KB, and odd K there would take the slower generic kernel path.
+  int64_t min_params = 16384;
+  // Called after each tensor: (tensors done, tensors total, name).
+  std::function<void(size_t, size_t, const std::string&)> progress;
+};
+
+struct QuantizeReport {
+  int64_t total_params = 0, quantized_params = 0;
+  size_t tensors = 0, quantized_tensors = 0;
+  uint64_t source_bytes = 0, output_bytes = 0;
+  double seconds = 0;
+};
+
+QuantizeReport quantize_checkpoint(const std::filesystem::path& in, const std::filesystem::path& out,
+                                   const QuantizeOptions& options);
+
+// Whether the scheme quantises this tensor (the rule above).
+bool quantizes(const std::string& name, const Shape& shape, const QuantizeOptions& options);
+
+}  // namespace vge::quant

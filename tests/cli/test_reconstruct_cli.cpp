@@ -1,0 +1,118 @@
+// The program itself (the built vggt-edge, validation on): the --json summary, the
+// messages a user sees for missing weights, an existing folder and a disk that fails
+// mid-run, and the demo with and without weights.
+#include <nlohmann/json.hpp>
+
+#include "cli/reconstruct_test_util.h"
+
+namespace vge::test {
+namespace {
+
+namespace fs = std::filesystem;
+
+// No weights anywhere: VGGT_EDGE_WEIGHTS unset and an empty cache folder.
+std::string no_weights_env(const ScratchDir& tmp) {
+  return "env -u VGGT_EDGE_WEIGHTS XDG_CACHE_HOME='" + (tmp / "cache").string() + "'";
+}
+
+void expect_validation_silent(const CliRun& r) {
+  EXPECT_EQ(r.err.find("vulkan validation"), std::string::npos) << r.err;
+}
+
+TEST(ReconstructCli, JsonSummaryOnStdout) {
+  ScratchDir tmp;
+  const auto r = run_cli(tmp, "reconstruct '" + kFrames.string() + "' " + tiny_args() + " --frames 2 --out '" +
+                                  (tmp / "out").string() + "' --json");
+  ASSERT_EQ(r.rc, 0) << r.err;
+  expect_validation_silent(r);
+  const auto j = nlohmann::json::parse(r.out);
+  EXPECT_EQ(j["frames"], 2);
+  EXPECT_EQ(j["of"], 4);
+  EXPECT_GT(j["points"].get<int>(), 0);
+  EXPECT_GT(j["timings_s"]["inference"].get<double>(), 0);
+  EXPECT_TRUE(j["memory"].contains("peak_device_bytes"));
+  EXPECT_TRUE(fs::exists(tmp / "out" / "report.json"));
+}
+
+TEST(ReconstructCli, NoWeightsSaysHowToGetThem) {
+  ScratchDir tmp;
+  const auto r = run_cli(tmp, "reconstruct '" + kFrames.string() + "' --out '" + (tmp / "out").string() + "'",
+                         no_weights_env(tmp));
+  EXPECT_EQ(r.rc, 1);
+  for (const char* part : {"error: no VGGT weights", "facebook/VGGT-1B", "model.safetensors", "CC BY-NC 4.0",
+                           "check the model card", "VGGT_EDGE_WEIGHTS", "vggt-edge quantize"})
+    EXPECT_NE(r.err.find(part), std::string::npos) << part << " not in: " << r.err;
+  EXPECT_FALSE(fs::exists(tmp / "out"));
+}
+
+TEST(ReconstructCli, ExistingOutputIsRefused) {
+  ScratchDir tmp;
+  fs::create_directories(tmp / "out");
+  const auto r = run_cli(tmp, "reconstruct '" + kFrames.string() + "' " + tiny_args() + " --out '" + (tmp / "out").string() + "'");
+  EXPECT_EQ(r.rc, 1);
+  EXPECT_NE(r.err.find("already exists (pass --overwrite to replace it)"), std::string::npos) << r.err;
+}
+
+// ulimit -f: every write past 16 KiB fails (EFBIG) — the disk "fills" in the middle of
+// the exports. The run must fail with the file named and leave no folder behind.
+TEST(ReconstructCli, FailingDiskWriteLeavesNoOutput) {
+  ScratchDir tmp;
+  const auto r = run_cli(tmp, "reconstruct '" + kFrames.string() + "' " + tiny_args() + " --frames 3 --out '" +
+                                  (tmp / "out").string() + "'", "ulimit -f 16;");
+  EXPECT_EQ(r.rc, 1) << r.err;
+  EXPECT_NE(r.err.find("error: " + (tmp / "out" / "points.ply").string() + ": write failed: File too large"),
+            std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("no output folder was left"), std::string::npos) << r.err;
+  for (const auto& e : fs::directory_iterator(tmp / ""))
+    EXPECT_TRUE(e.path().filename() == "stdout.txt" || e.path().filename() == "stderr.txt") << "left behind: " << e.path();
+}
+
+TEST(ReconstructCli, HelpNamesTheDefaultHeads) {
+  ScratchDir tmp;
+  const auto r = run_cli(tmp, "reconstruct --help");
+  EXPECT_EQ(r.rc, 0);
+  EXPECT_NE(r.out.find("camera,depth,point (the default; the track head is not implemented yet)"), std::string::npos) << r.out;
+}
+
+TEST(DemoCli, WithoutWeightsSelectsScoresAndSaysWhereOutputsAre) {
+  ScratchDir tmp;
+  const auto r = run_cli(tmp, "demo --out '" + (tmp / "demo").string() + "'", no_weights_env(tmp));
+  ASSERT_EQ(r.rc, 0) << r.err;
+  expect_validation_silent(r);
+  for (const char* s : {"uniform", "random", "kmeans", "kcenter"}) {
+    EXPECT_TRUE(fs::exists(tmp / "demo" / "selection" / (std::string(s) + ".png"))) << s;
+    EXPECT_NE(r.out.find(std::string("  ") + s), std::string::npos) << r.out;
+  }
+  for (const char* f : {"coverage/coverage.csv", "coverage/results.csv", "coverage/coverage_radius.png",
+                        "coverage/coverage_mean.png", "demo.json"})
+    EXPECT_TRUE(fs::exists(tmp / "demo" / f)) << f;
+  EXPECT_FALSE(fs::exists(tmp / "demo" / "reconstruction"));
+  EXPECT_NE(r.out.find("reconstruction skipped (no weights)"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("facebook/VGGT-1B"), std::string::npos);
+  EXPECT_NE(r.out.find("outputs in " + (tmp / "demo").string()), std::string::npos) << r.out;
+  // Runs again into its own folder without asking.
+  EXPECT_EQ(run_cli(tmp, "demo --out '" + (tmp / "demo").string() + "'", no_weights_env(tmp)).rc, 0);
+}
+
+TEST(DemoCli, WithWeightsReconstructsAndEvaluates) {
+  ScratchDir tmp;
+  const auto r = run_cli(tmp, "demo --out '" + (tmp / "demo").string() + "' " + tiny_args() + " --frames 4");
+  ASSERT_EQ(r.rc, 0) << r.err;
+  expect_validation_silent(r);
+  for (const char* f : {"points.ply", "colmap/images.txt", "trajectory.tum", "eval.json", "trajectory_plot.png", "report.json"})
+    EXPECT_TRUE(fs::exists(tmp / "demo" / "reconstruction" / f)) << f;
+  EXPECT_NE(r.out.find("ATE (Sim(3)) RMSE"), std::string::npos) << r.out;
+}
+
+TEST(DemoCli, NeverReplacesAFolderThatIsNotADemo) {
+  ScratchDir tmp;
+  fs::create_directories(tmp / "mine");
+  write_bytes(tmp / "mine" / "keep.txt", "x");
+  const auto r = run_cli(tmp, "demo --out '" + (tmp / "mine").string() + "'", no_weights_env(tmp));
+  EXPECT_EQ(r.rc, 1);
+  EXPECT_NE(r.err.find("refusing to replace"), std::string::npos) << r.err;
+  EXPECT_TRUE(fs::exists(tmp / "mine" / "keep.txt"));
+}
+
+}  // namespace
+}  // namespace vge::test

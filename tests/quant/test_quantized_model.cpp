@@ -1,0 +1,162 @@
+// quantize → infer end to end on the tiny-a fixture, for every scheme: the model loads each
+// file directly (int8 / int4 weights stay quantised on the device: fewer device bytes), and its
+// outputs stay within stated bounds of the fp32 model's. Metrics per output: max-abs error,
+// relative RMSE (‖got − fp32‖ / ‖fp32‖) and Pearson correlation.
+//
+// Bounds: about 2-3× what this fixture measured when the test was written (the numbers are in
+// each test), so a regression in the kernels or the schemes fails here. The tiny model's random
+// weights are uniform, so int4's 16 levels cost ~6% per weight; the errors are what that does
+// to outputs after 2 DINO + 4 aggregator layers and the heads (pose_enc is the most sensitive).
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <memory>
+
+#include "model/config.h"
+#include "model/vggt.h"
+#include "quant/paper_int8.h"
+#include "quant/quantize_checkpoint.h"
+#include "support/gpu_fixture.h"
+
+namespace vge::test {
+namespace {
+
+namespace fs = std::filesystem;
+const std::string kDir = std::string(VGE_TEST_DATA_DIR) + "/golden/tiny-a/";
+
+struct Metrics {
+  double max_abs = 0, rel_rmse = 0, corr = 0;
+};
+
+Metrics metrics(const std::vector<float>& got, const std::vector<float>& want) {
+  Metrics m;
+  double se = 0, ss = 0, mg = 0, mw = 0;
+  const double n = double(want.size());
+  for (size_t i = 0; i < want.size(); ++i) {
+    const double d = double(got[i]) - want[i];
+    m.max_abs = std::max(m.max_abs, std::fabs(d));
+    se += d * d;
+    ss += double(want[i]) * want[i];
+    mg += got[i];
+    mw += want[i];
+  }
+  mg /= n;
+  mw /= n;
+  double cov = 0, vg = 0, vw = 0;
+  for (size_t i = 0; i < want.size(); ++i) {
+    cov += (got[i] - mg) * (want[i] - mw);
+    vg += (got[i] - mg) * (got[i] - mg);
+    vw += (want[i] - mw) * (want[i] - mw);
+  }
+  m.rel_rmse = std::sqrt(se / ss);
+  m.corr = cov / std::sqrt(vg * vw);
+  return m;
+}
+
+struct ModelRun {
+  model::VggtOutputs out;
+  size_t device_bytes = 0;
+};
+
+ModelRun forward(const fs::path& weights) {
+  Context& ctx = context();
+  const auto cfg = model::load_config(kDir + "config.json");
+  io::SafetensorsFile inputs(kDir + "inputs.safetensors");
+  auto file = std::make_shared<io::SafetensorsFile>(weights);
+  model::Weights w(ctx, file);
+  w.set_streaming(false);
+  const auto img = inputs.to_f32("images");
+  Tensor images = Tensor::from_host(ctx, inputs.info("images").shape, img.data(), "images");
+  model::HeadSet heads = model::HeadSet::all();
+  heads.track = false;
+  model::Vggt vggt(w, cfg, heads);
+  Recorder rec(ctx);
+  ModelRun r;
+  r.out = vggt.forward(rec, images);
+  r.device_bytes = w.device_bytes();
+  return r;
+}
+
+const ModelRun& fp32() {
+  static const ModelRun r = forward(kDir + "weights.safetensors");
+  return r;
+}
+
+fs::path temp(const std::string& name) {
+  const fs::path d = fs::temp_directory_path() / ("vge_quant_model_" + std::to_string(::getpid()));
+  fs::create_directories(d);
+  return d / name;
+}
+
+struct Bounds {
+  double rel_rmse, min_corr;
+};
+
+// Compares the four outputs with fp32, prints the table row, checks the bounds.
+void check(const char* scheme, const ModelRun& r, const std::map<std::string, Bounds>& bounds) {
+  const auto& ref = fp32().out;
+  const std::pair<const char*, std::pair<const std::vector<float>*, const std::vector<float>*>> outs[] = {
+      {"pose_enc", {&r.out.pose_enc, &ref.pose_enc}},
+      {"depth", {&r.out.depth, &ref.depth}},
+      {"depth_conf", {&r.out.depth_conf, &ref.depth_conf}},
+      {"world_points", {&r.out.world_points, &ref.world_points}}};
+  for (const auto& [name, pr] : outs) {
+    ASSERT_EQ(pr.first->size(), pr.second->size()) << name;
+    const Metrics m = metrics(*pr.first, *pr.second);
+    std::printf("[quant] %-10s %-12s max-abs %.3e  rel-RMSE %.3e  corr %.6f\n", scheme, name, m.max_abs, m.rel_rmse,
+                m.corr);
+    const Bounds& b = bounds.at(name);
+    EXPECT_LE(m.rel_rmse, b.rel_rmse) << scheme << " " << name;
+    EXPECT_GE(m.corr, b.min_corr) << scheme << " " << name;
+    EXPECT_TRUE(std::isfinite(m.max_abs)) << scheme << " " << name;
+  }
+  std::printf("[quant] %-10s device bytes of weights %zu (fp32 model: %zu)\n", scheme, r.device_bytes,
+              fp32().device_bytes);
+}
+
+TEST(QuantizedModel, Int8MatchesFp32) {
+  quant::QuantizeOptions o;
+  o.min_params = 0;  // every Linear and conv weight of the tiny model
+  const fs::path f = temp("int8.safetensors");
+  quant::quantize_checkpoint(kDir + "weights.safetensors", f, o);
+  const ModelRun r = forward(f);
+  // Measured: rel-RMSE 1.0e-2 / 1.8e-4 / 5.6e-5 / 2.3e-3, corr >= 0.99994.
+  check("int8", r, {{"pose_enc", {2.5e-2, 0.9995}}, {"depth", {5e-4, 0.9995}}, {"depth_conf", {2e-4, 0.9995}},
+                    {"world_points", {5e-3, 0.9995}}});
+  EXPECT_LT(r.device_bytes, fp32().device_bytes * 45 / 100) << "int8 weights should stay int8 on the device";
+}
+
+TEST(QuantizedModel, Int4Group32MatchesFp32Loosely) {
+  quant::QuantizeOptions o;
+  o.scheme = quant::Scheme::Int4;
+  o.group = 32;
+  o.min_params = 0;
+  const fs::path f = temp("int4.safetensors");
+  quant::quantize_checkpoint(kDir + "weights.safetensors", f, o);
+  const ModelRun r = forward(f);
+  // Measured: rel-RMSE 0.18 / 2.5e-3 / 4.5e-4 / 2.3e-2, corr 0.985 / 0.997 / 0.991 / 0.9996.
+  check("int4-g32", r, {{"pose_enc", {0.35, 0.97}}, {"depth", {6e-3, 0.993}}, {"depth_conf", {1.5e-3, 0.98}},
+                        {"world_points", {5e-2, 0.999}}});
+  // (Measured 35%: the tiny model's short rows are padded to whole 128-byte rotation blocks, and
+  // its fp32 norms / embeddings weigh more than in VGGT-1B, where int4 is ~18% of fp32.)
+  EXPECT_LT(r.device_bytes, fp32().device_bytes * 40 / 100) << "int4 weights should stay int4 on the device";
+}
+
+TEST(QuantizedModel, PaperInt8ReconstructionMatchesFp32) {
+  quant::PaperInt8Options o;
+  o.min_params = 4096;
+  const fs::path dir = temp("paper"), rec = temp("paper.safetensors");
+  quant::quantize_paper_int8(kDir + "weights.safetensors", dir, o);
+  quant::reconstruct_paper_int8(dir, rec);
+  const ModelRun r = forward(rec);
+  // Measured: rel-RMSE 5.1e-3 / 2.2e-7 / 9.9e-8 / 4.2e-4 (the depth head stays FP32 by name), corr >= 0.99999.
+  check("paper-int8", r, {{"pose_enc", {1.2e-2, 0.9999}}, {"depth", {1e-6, 0.9999}}, {"depth_conf", {1e-6, 0.9999}},
+                          {"world_points", {1e-3, 0.9999}}});
+  // The paper's point: device memory does not shrink (weights are dequantised when loading).
+  EXPECT_EQ(r.device_bytes, fp32().device_bytes);
+}
+
+}  // namespace
+}  // namespace vge::test
