@@ -9,7 +9,11 @@
 // Push:       Im2colPush { uint rows; uint row_first; uint H; uint W; uint C; uint OH; uint OW;
 //             uint KH; uint KW; uint stride; uint pad; }
 // Spec:       0 local_size_x
-// Dispatch:   x = ceil(rows*KH*KW*C / local_size_x), grid-stride loop.
+// Dispatch:   x = ceil(rows*KH*KW / local_size_x), grid-stride loop; one invocation copies the C
+//             contiguous channels of one (pixel, ky, kx) segment.
+// Why segments: lavapipe runs invocations as SIMD lanes and has no vector integer division, so the
+// seven div/mods of a per-element unravel cost more than the copy itself (0.16 GB/s measured in the
+// 1B profile); per segment they are paid once for C values.
 layout(local_size_x_id = 0) in;
 
 layout(binding = 0) uniform samplerBuffer X;
@@ -26,23 +30,25 @@ layout(push_constant) uniform Push {
 } pc;
 
 void main() {
-  const uint K = pc.KH * pc.KW * pc.C;
-  const uint total = pc.rows * K;
+  const uint taps = pc.KH * pc.KW;
+  const uint segments = pc.rows * taps;
   const uint step = gl_NumWorkGroups.x * gl_WorkGroupSize.x;
-  for (uint i = gl_GlobalInvocationID.x; i < total; i += step) {
-    const uint k = i % K;
-    const uint r = pc.row_first + i / K;
-    const uint c = k % pc.C;
-    const uint kx = (k / pc.C) % pc.KW;
-    const uint ky = k / (pc.C * pc.KW);
+  for (uint seg = gl_GlobalInvocationID.x; seg < segments; seg += step) {
+    const uint tap = seg % taps;
+    const uint r = pc.row_first + seg / taps;
+    const uint kx = tap % pc.KW;
+    const uint ky = tap / pc.KW;
     const uint ox = r % pc.OW;
     const uint oy = (r / pc.OW) % pc.OH;
     const uint f = r / (pc.OW * pc.OH);
     const int iy = int(oy * pc.stride + ky) - int(pc.pad);
     const int ix = int(ox * pc.stride + kx) - int(pc.pad);
-    float v = 0.0;
-    if (iy >= 0 && ix >= 0 && iy < int(pc.H) && ix < int(pc.W))
-      v = texelFetch(X, int(((f * pc.H + uint(iy)) * pc.W + uint(ix)) * pc.C + c)).x;
-    col[i] = v;
+    const uint out0 = seg * pc.C;
+    if (iy >= 0 && ix >= 0 && iy < int(pc.H) && ix < int(pc.W)) {
+      const int in0 = int(((f * pc.H + uint(iy)) * pc.W + uint(ix)) * pc.C);
+      for (uint c = 0; c < pc.C; ++c) col[out0 + c] = texelFetch(X, in0 + int(c)).x;
+    } else {
+      for (uint c = 0; c < pc.C; ++c) col[out0 + c] = 0.0;
+    }
   }
 }

@@ -73,7 +73,7 @@ void conv2d(Recorder& rec, const TensorView& x, const GemmWeight& weight, const 
     const TensorView cv = col.view().rows(0, n);
     Im2colPush p{uint32_t(n), uint32_t(r0), uint32_t(H), uint32_t(W), uint32_t(C), uint32_t(OH), uint32_t(OW),
                  uint32_t(s.kh), uint32_t(s.kw), uint32_t(s.stride), uint32_t(s.pad)};
-    rec.dispatch(k, {Binding(x.span, VK_FORMAT_R32_SFLOAT), cv.span}, p, {grid_groups(ctx, n * K, kLocal)},
+    rec.dispatch(k, {Binding(x.span, VK_FORMAT_R32_SFLOAT), cv.span}, p, {grid_groups(ctx, n * s.kh * s.kw, kLocal)},
                  {"im2col", shape_string(x.shape), 0, 8.0 * n * K});
     linear(rec, cv, weight, bias, y2.rows(r0, n), act);
   }
