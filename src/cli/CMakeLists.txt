@@ -5,6 +5,7 @@ add_executable(vggt-edge
   cmd_bench.cpp
   bench_gemm.cpp
   bench_attention.cpp
+  bench_conv.cpp
   bench_model.cpp
   bench_embed.cpp
   cmd_selfcheck.cpp

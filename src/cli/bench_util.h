@@ -15,6 +15,7 @@ namespace vge::cli {
 // `bench` sub-subcommands living in their own files (registered by cmd_bench.cpp).
 void add_bench_gemm(CLI::App* bench);
 void add_bench_attention(CLI::App* bench);
+void add_bench_conv(CLI::App* bench);
 void add_bench_model(CLI::App* bench);
 void add_bench_embed(CLI::App* bench);
 

@@ -11,6 +11,7 @@ void add_bench_command(CLI::App& app) {
   bench->require_subcommand(1);
   add_bench_gemm(bench);
   add_bench_attention(bench);
+  add_bench_conv(bench);
   add_bench_model(bench);
   add_bench_embed(bench);
   add_bench_kcenter(bench);

@@ -1,0 +1,142 @@
+// `vggt-edge bench conv`: the DPT heads' Conv2d (NHWC im2col + GEMM, ops/conv.h) vs the same
+// convolution on all CPU cores with Eigen (im2col into a matrix, then one GEMM — how CPU
+// frameworks lower a 3×3 conv), on the real graph's shapes. Defaults: a refinenet residual conv
+// unit of VGGT-1B at 518×392 (3×3, 256 → 256 channels on the 4× patch grid, 148×112).
+#include <Eigen/Core>
+#include <cmath>
+#include <cstdio>
+#include <iostream>
+#include <memory>
+#include <nlohmann/json.hpp>
+#include <thread>
+
+#include "cli/bench_util.h"
+#include "cli/commands.h"
+#include "ops/conv.h"
+#include "ops/gemm_weight.h"
+#include "runtime/context.h"
+#include "vggt_edge/error.h"
+
+namespace vge::cli {
+
+namespace {
+
+using RowMajor = Eigen::Matrix<float, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
+
+struct ConvArgs {
+  int64_t frames = 1, h = 148, w = 112, c = 256, oc = 256, k = 3, stride = 1, pad = 1;
+  int repeat = 3;
+  bool json = false;
+};
+
+void bench_conv(const ConvArgs& a) {
+  const int threads = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  Eigen::setNbThreads(threads);
+  const int64_t OH = (a.h + 2 * a.pad - a.k) / a.stride + 1, OW = (a.w + 2 * a.pad - a.k) / a.stride + 1;
+  if (OH <= 0 || OW <= 0) throw Error("bench conv: the kernel does not fit the padded input");
+  const int64_t rows = a.frames * OH * OW, K = a.k * a.k * a.c;
+  const auto x = random_floats(size_t(a.frames * a.h * a.w * a.c), 11);
+  const auto w = random_floats(size_t(a.oc * a.c * a.k * a.k), 12, -0.05f, 0.05f);  // [OC, C, KH, KW]
+  const auto b = random_floats(size_t(a.oc), 13);
+  const auto wg = ops::conv_weight_to_gemm(w, a.oc, a.c, a.k, a.k);  // [OC, KH*KW*C]
+
+  Context ctx;
+  Tensor tx = Tensor::from_host(ctx, {a.frames, a.h, a.w, a.c}, x.data(), "x");
+  Tensor tb = Tensor::from_host(ctx, {a.oc}, b.data(), "b");
+  ops::GemmWeightTensors tw = ops::upload_weight_f32(ctx, wg.data(), a.oc, K, "w");  // as the model loads it
+  Tensor ty(ctx, {a.frames, OH, OW, a.oc}, DType::F32, "y");
+  Recorder rec(ctx);
+  const TensorView bias = tb.view();
+  auto once = [&] {
+    ops::conv2d(rec, tx, tw.weight, &bias, {a.k, a.k, a.stride, a.pad}, ty);
+    rec.run();
+  };
+  once();
+  std::vector<double> wall, gpu;
+  for (int i = 0; i < a.repeat; ++i) {
+    wall.push_back(time_s(once));
+    double us = 0;
+    for (auto& r : rec.records()) us += r.gpu_us;
+    gpu.push_back(us * 1e-6);
+  }
+
+  // Eigen: im2col [rows, K] in the same column order, then col · Wᵀ + b.
+  const Eigen::Map<const RowMajor> W(wg.data(), a.oc, K);
+  const Eigen::Map<const Eigen::RowVectorXf> B(b.data(), a.oc);
+  RowMajor col(rows, K), Y(rows, a.oc);
+  auto ref_once = [&] {
+    for (int64_t f = 0; f < a.frames; ++f)
+      for (int64_t oy = 0; oy < OH; ++oy)
+        for (int64_t ox = 0; ox < OW; ++ox) {
+          float* dst = col.data() + ((f * OH + oy) * OW + ox) * K;
+          for (int64_t ky = 0; ky < a.k; ++ky)
+            for (int64_t kx = 0; kx < a.k; ++kx, dst += a.c) {
+              const int64_t iy = oy * a.stride - a.pad + ky, ix = ox * a.stride - a.pad + kx;
+              if (iy < 0 || ix < 0 || iy >= a.h || ix >= a.w) {
+                std::fill(dst, dst + a.c, 0.f);
+              } else {
+                const float* src = x.data() + ((f * a.h + iy) * a.w + ix) * a.c;
+                std::copy(src, src + a.c, dst);
+              }
+            }
+        }
+    Y.noalias() = col * W.transpose();
+    Y.rowwise() += B;
+  };
+  ref_once();
+  std::vector<double> ref;
+  for (int i = 0; i < a.repeat; ++i) ref.push_back(time_s(ref_once));
+
+  const auto got = ty.to_host(ctx);
+  double max_err = 0, max_ref = 0;
+  for (int64_t i = 0; i < rows * a.oc; ++i) {
+    max_err = std::max(max_err, double(std::fabs(got[size_t(i)] - Y.data()[i])));
+    max_ref = std::max(max_ref, double(std::fabs(Y.data()[i])));
+  }
+  const double flops = 2.0 * double(rows) * double(K) * double(a.oc);
+  const double t_wall = median(wall), t_gpu = median(gpu), t_ref = median(ref);
+  const double gflops = flops / t_wall * 1e-9, ref_gflops = flops / t_ref * 1e-9;
+  // Bytes an ideal conv moves: input, weight and output once.
+  const double bytes = 4.0 * (double(x.size()) + double(wg.size()) + double(rows * a.oc));
+  nlohmann::json out{{"op", "conv2d"},        {"frames", a.frames},
+                     {"h", a.h},              {"w", a.w},
+                     {"c", a.c},              {"oc", a.oc},
+                     {"k", a.k},              {"stride", a.stride},
+                     {"pad", a.pad},          {"device", ctx.caps().name},
+                     {"ms", t_wall * 1e3},    {"gpu_ms", t_gpu * 1e3},
+                     {"gflops", gflops},      {"gb_per_s", bytes / t_wall * 1e-9},
+                     {"reference", "eigen-im2col-gemm"}, {"reference_threads", threads},
+                     {"reference_ms", t_ref * 1e3}, {"reference_gflops", ref_gflops},
+                     {"ratio", gflops / ref_gflops}, {"max_rel_err", max_ref > 0 ? max_err / max_ref : max_err}};
+  if (a.json) {
+    std::cout << out.dump(2) << "\n";
+    return;
+  }
+  std::printf("conv2d %lldx%lldx%lldx%lld -> %lld channels, %lldx%lld stride %lld pad %lld (NHWC) on %s, median of %d\n",
+              (long long)a.frames, (long long)a.h, (long long)a.w, (long long)a.c, (long long)a.oc, (long long)a.k,
+              (long long)a.k, (long long)a.stride, (long long)a.pad, ctx.caps().name.c_str(), a.repeat);
+  std::printf("  vulkan : %9.2f ms  %7.2f GFLOP/s  (GPU timestamps %.2f ms; im2col + GEMM)\n", t_wall * 1e3, gflops,
+              t_gpu * 1e3);
+  std::printf("  eigen  : %9.2f ms  %7.2f GFLOP/s  (%d threads, im2col + GEMM)\n", t_ref * 1e3, ref_gflops, threads);
+  std::printf("  ratio  : %.3f of Eigen   max rel err %.2e\n", gflops / ref_gflops, out["max_rel_err"].get<double>());
+}
+
+}  // namespace
+
+void add_bench_conv(CLI::App* bench) {
+  auto a = std::make_shared<ConvArgs>();
+  auto* cmd = bench->add_subcommand("conv", "Conv2d (NHWC im2col + GEMM) vs Eigen im2col + GEMM");
+  cmd->add_option("--frames", a->frames, "frames (batch)")->check(CLI::PositiveNumber);
+  cmd->add_option("--h", a->h, "input height")->check(CLI::PositiveNumber);
+  cmd->add_option("--w", a->w, "input width")->check(CLI::PositiveNumber);
+  cmd->add_option("--c", a->c, "input channels")->check(CLI::PositiveNumber);
+  cmd->add_option("--oc", a->oc, "output channels")->check(CLI::PositiveNumber);
+  cmd->add_option("--k", a->k, "kernel size (square)")->check(CLI::PositiveNumber);
+  cmd->add_option("--stride", a->stride, "stride")->check(CLI::PositiveNumber);
+  cmd->add_option("--pad", a->pad, "zero padding")->check(CLI::NonNegativeNumber);
+  cmd->add_option("--repeat", a->repeat, "timed repetitions")->check(CLI::PositiveNumber);
+  cmd->add_flag("--json", a->json, "machine-readable output");
+  cmd->callback([a] { bench_conv(*a); });
+}
+
+}  // namespace vge::cli
