@@ -23,6 +23,10 @@ vggt_edge_shader(adaln_modulate adaln_modulate.comp)
 vggt_edge_shader(im2col_nhwc im2col_nhwc.comp)
 vggt_edge_shader(pixel_shuffle pixel_shuffle.comp)
 vggt_edge_shader(resize_bilinear resize_bilinear.comp)
+# --- track head --- CorrBlock pyramid, correlation lookup, query-feature sampling
+vggt_edge_shader(avg_pool2x2_nhwc avg_pool2x2_nhwc.comp)
+vggt_edge_shader(corr_sample corr_sample.comp)
+vggt_edge_shader(sample_points_bilinear sample_points_bilinear.comp)
 # --- profiler issue --- the roofline microbenchmarks of `vggt-edge profile`
 vggt_edge_shader(roof_fma roof_fma.comp)
 vggt_edge_shader(roof_bandwidth roof_bandwidth.comp)

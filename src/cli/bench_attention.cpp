@@ -39,16 +39,9 @@ void bench_attention(const AttnArgs& a) {
     ops::attention_qkv(rec, t, a.heads, o);
     rec.run();
   };
-  once();
-  std::vector<double> wall, gpu;
-  for (int i = 0; i < a.repeat; ++i) {
-    wall.push_back(time_s(once));
-    double us = 0;
-    for (auto& r : rec.records()) us += r.gpu_us;
-    gpu.push_back(us * 1e-6);
-  }
+  const DeviceTimes dev = time_on_device(rec, a.repeat, once);
   const double flops = 4.0 * B * a.heads * double(N) * N * a.dim;
-  const double t_wall = median(wall), t_gpu = median(gpu);
+  const double t_wall = dev.wall_s, t_gpu = dev.gpu_s;
 
   // Eigen reference: per (batch, head) S = Q·Kᵀ·scale (N×N materialised), row softmax, S·V.
   const float scale = 1.0f / std::sqrt(float(a.dim));

@@ -51,14 +51,7 @@ void bench_conv(const ConvArgs& a) {
     ops::conv2d(rec, tx, tw.weight, &bias, {a.k, a.k, a.stride, a.pad}, ty);
     rec.run();
   };
-  once();
-  std::vector<double> wall, gpu;
-  for (int i = 0; i < a.repeat; ++i) {
-    wall.push_back(time_s(once));
-    double us = 0;
-    for (auto& r : rec.records()) us += r.gpu_us;
-    gpu.push_back(us * 1e-6);
-  }
+  const DeviceTimes dev = time_on_device(rec, a.repeat, once);
 
   // Eigen: im2col [rows, K] in the same column order, then col · Wᵀ + b.
   const Eigen::Map<const RowMajor> W(wg.data(), a.oc, K);
@@ -94,7 +87,7 @@ void bench_conv(const ConvArgs& a) {
     max_ref = std::max(max_ref, double(std::fabs(Y.data()[i])));
   }
   const double flops = 2.0 * double(rows) * double(K) * double(a.oc);
-  const double t_wall = median(wall), t_gpu = median(gpu), t_ref = median(ref);
+  const double t_wall = dev.wall_s, t_gpu = dev.gpu_s, t_ref = median(ref);
   const double gflops = flops / t_wall * 1e-9, ref_gflops = flops / t_ref * 1e-9;
   // Bytes an ideal conv moves: input, weight and output once.
   const double bytes = 4.0 * (double(x.size()) + double(wg.size()) + double(rows * a.oc));

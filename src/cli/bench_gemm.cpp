@@ -116,16 +116,9 @@ void bench_gemm(const GemmArgs& a) {
     ops::linear(rec, x, w.view, a.bias ? &bv : nullptr, y, epi);
     rec.run();
   };
-  once();  // warm-up: pipeline compilation, first touch of memory
-  std::vector<double> wall, gpu;
-  for (int i = 0; i < a.repeat; ++i) {
-    wall.push_back(time_s(once));
-    double us = 0;
-    for (auto& r : rec.records()) us += r.gpu_us;
-    gpu.push_back(us * 1e-6);
-  }
+  const DeviceTimes dev = time_on_device(rec, a.repeat, once);
   const double flops = 2.0 * a.m * a.n * a.k;
-  const double t_wall = median(wall), t_gpu = median(gpu);
+  const double t_wall = dev.wall_s, t_gpu = dev.gpu_s;
 
   // Eigen on the CPU, all cores: the fp32 product, same layout (the speed reference).
   Eigen::Map<const RowMajor> X(xh.data(), a.m, a.k), W(wh.data(), a.n, a.k);

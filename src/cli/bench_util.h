@@ -6,6 +6,8 @@
 #include <random>
 #include <vector>
 
+#include "runtime/recorder.h"
+
 namespace CLI {
 class App;
 }
@@ -32,6 +34,24 @@ double time_s(Fn&& fn) {
   auto t0 = std::chrono::steady_clock::now();
   fn();
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
+
+// Median wall and GPU-timestamp seconds of `repeat` runs of once() (which records into rec and
+// runs it), after one untimed warm-up run (pipeline compilation, first touch of memory).
+struct DeviceTimes {
+  double wall_s = 0, gpu_s = 0;
+};
+template <class Fn>
+DeviceTimes time_on_device(Recorder& rec, int repeat, Fn&& once) {
+  once();
+  std::vector<double> wall, gpu;
+  for (int i = 0; i < repeat; ++i) {
+    wall.push_back(time_s(once));
+    double us = 0;
+    for (const auto& r : rec.records()) us += r.gpu_us;
+    gpu.push_back(us * 1e-6);
+  }
+  return {median(wall), median(gpu)};
 }
 
 inline std::vector<float> random_floats(size_t n, uint32_t seed, float lo = -1.f, float hi = 1.f) {

@@ -1,13 +1,16 @@
 // `vggt-edge infer --weights W [--config C] --inputs I --out O [--heads ...]`: raw
 // tensors in and out under the golden fixtures' names, so anyone can compare the
 // engine with the official PyTorch code on any input.
-//   in:  images [S, 3, H, W] float in [0, 1]   (query_points [N, 2]: track head, not yet)
+//   in:  images [S, 3, H, W] float in [0, 1]; track head: query_points [N, 2] (x, y pixels in
+//        frame 0) from the inputs file, or --query-points FILE (text, one "x y" per line)
 //   out: pose_enc [1, S, 9], pose_enc_list [iters, 1, S, 9], depth [1, S, H, W, 1],
-//        depth_conf [1, S, H, W], world_points [1, S, H, W, 3], world_points_conf [1, S, H, W]
+//        depth_conf [1, S, H, W], world_points [1, S, H, W, 3], world_points_conf [1, S, H, W],
+//        track [1, S, N, 2], track_list [iters, 1, S, N, 2], vis [1, S, N], conf [1, S, N]
 #include <unistd.h>
 
 #include <chrono>
 #include <cstdio>
+#include <fstream>
 #include <iostream>
 #include <memory>
 #include <nlohmann/json.hpp>
@@ -27,9 +30,37 @@ namespace vge::cli {
 namespace {
 
 struct InferArgs {
-  std::string weights, config, inputs, out, heads = "camera,depth,point";
+  std::string weights, config, inputs, out, heads = "camera,depth,point", query_points;
   bool overwrite = false, json = false, quiet = false;
 };
+
+// Track queries: --query-points FILE (one "x y" per line, '#' comments) or the inputs' query_points.
+model::QueryPoints read_query_points(const InferArgs& a, const io::SafetensorsFile& inputs) {
+  model::QueryPoints q;
+  if (!a.query_points.empty()) {
+    std::ifstream in(a.query_points);
+    if (!in) throw Error(a.query_points + ": cannot open");
+    std::string line;
+    for (int64_t n = 1; std::getline(in, line); ++n) {
+      if (line.find_first_not_of(" \t\r") == std::string::npos || line[line.find_first_not_of(" \t")] == '#') continue;
+      float x = 0, y = 0;
+      char extra = 0;
+      if (std::sscanf(line.c_str(), "%f %f %c", &x, &y, &extra) != 2)
+        throw Error(a.query_points + ":" + std::to_string(n) + ": expected \"x y\" (two numbers), got \"" + line + "\"");
+      q.xy.push_back(x);
+      q.xy.push_back(y);
+    }
+    q.shape = {int64_t(q.xy.size() / 2), 2};
+  } else if (inputs.contains("query_points")) {
+    q.shape = inputs.info("query_points").shape;
+    q.xy = inputs.to_f32("query_points");
+  } else {
+    throw Error("--heads track needs query points: a query_points [N, 2] tensor in " + a.inputs +
+                " or --query-points FILE (one \"x y\" pixel pair per line)");
+  }
+  model::check_query_points(q.shape, q.xy);
+  return q;
+}
 
 void infer(const InferArgs& a) {
   const auto t0 = std::chrono::steady_clock::now();
@@ -43,6 +74,7 @@ void infer(const InferArgs& a) {
   const Shape ishape = inputs.info("images").shape;
   if (ishape.size() != 4 || ishape[1] != 3)
     throw Error(a.inputs + ": images: got " + shape_string(ishape) + ", expected [S, 3, H, W]");
+  const model::QueryPoints queries = heads.track ? read_query_points(a, inputs) : model::QueryPoints{};
   if (!a.overwrite && std::filesystem::exists(a.out))
     throw Error(a.out + ": already exists (pass --overwrite to replace it)");
 
@@ -58,7 +90,7 @@ void infer(const InferArgs& a) {
     if (tty && done == total) std::fprintf(stderr, "\n");
   };
   ctx.allocator().reset_peak();
-  const model::VggtOutputs o = vggt.forward(rec, images, nullptr, progress);
+  const model::VggtOutputs o = vggt.forward(rec, images, nullptr, progress, heads.track ? &queries : nullptr);
   const int64_t S = o.S, H = o.H, W = o.W;
 
   std::vector<io::TensorDecl> decls;
@@ -82,6 +114,21 @@ void infer(const InferArgs& a) {
     data.emplace_back("world_points", &o.world_points);
     decls.push_back({"world_points_conf", DType::F32, {1, S, H, W}});
     data.emplace_back("world_points_conf", &o.world_points_conf);
+  }
+  std::vector<float> track_list;
+  if (heads.track) {
+    const int64_t N = o.N;
+    for (auto& it : o.track_list) track_list.insert(track_list.end(), it.begin(), it.end());
+    decls.push_back({"track", DType::F32, {1, S, N, 2}});
+    data.emplace_back("track", &o.track);
+    decls.push_back({"track_list", DType::F32, {int64_t(o.track_list.size()), 1, S, N, 2}});
+    data.emplace_back("track_list", &track_list);
+    decls.push_back({"vis", DType::F32, {1, S, N}});
+    data.emplace_back("vis", &o.vis);
+    if (!o.conf.empty()) {
+      decls.push_back({"conf", DType::F32, {1, S, N}});
+      data.emplace_back("conf", &o.conf);
+    }
   }
   io::SafetensorsWriter writer(a.out, decls, {{"producer", "vggt-edge infer"}, {"heads", heads.to_string()}},
                                a.overwrite);
@@ -111,7 +158,10 @@ void add_infer_command(CLI::App& app) {
   cmd->add_option("--config", a->config, "model config.json (golden-fixture format); default VGGT-1B")->check(CLI::ExistingFile);
   cmd->add_option("--inputs", a->inputs, "safetensors with images [S, 3, H, W] in [0, 1]")->required()->check(CLI::ExistingFile);
   cmd->add_option("--out", a->out, "output .safetensors")->required();
-  cmd->add_option("--heads", a->heads, "comma list of camera, depth, point (track: not yet)");
+  cmd->add_option("--heads", a->heads, "comma list of camera, depth, point, track");
+  cmd->add_option("--query-points", a->query_points,
+                  "track queries: text file, one \"x y\" pixel pair (frame 0) per line; default: the inputs' query_points")
+      ->check(CLI::ExistingFile);
   cmd->add_flag("--overwrite", a->overwrite, "replace an existing output file");
   cmd->add_flag("--json", a->json, "print a machine-readable summary");
   cmd->add_flag("-q,--quiet", a->quiet, "no progress output");

@@ -24,6 +24,11 @@ add_library(vge_model STATIC
   heads/camera_head.cpp
   heads/head_utils.cpp
   heads/dpt_head.cpp
+  heads/track_head.cpp
+  heads/track_modules/utils.cpp
+  heads/track_modules/modules.cpp
+  heads/track_modules/blocks.cpp
+  heads/track_modules/base_track_predictor.cpp
   geometry.cpp
   vggt.cpp)
 target_link_libraries(vge_model PUBLIC vge_model_io vge_ops vge_io vge_quant)  # vge_quant: quantised checkpoints

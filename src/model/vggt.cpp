@@ -6,21 +6,28 @@
 
 namespace vge::model {
 
-Vggt::Vggt(Weights& w, const VggtConfig& cfg, const HeadSet& heads) : w_(w), cfg_(cfg), heads_(heads) {
-  if (heads.track) throw Error("the track head is not implemented yet; choose --heads camera,depth,point");
-}
+Vggt::Vggt(Weights& w, const VggtConfig& cfg, const HeadSet& heads) : w_(w), cfg_(cfg), heads_(heads) {}
 
 std::set<int64_t> Vggt::layers_needed() const {
   std::set<int64_t> keep;
   if (heads_.camera) keep.insert(cfg_.aggregator.depth - 1);
   if (heads_.depth) keep.insert(cfg_.depth_head.intermediate_layer_idx.begin(), cfg_.depth_head.intermediate_layer_idx.end());
   if (heads_.point) keep.insert(cfg_.point_head.intermediate_layer_idx.begin(), cfg_.point_head.intermediate_layer_idx.end());
+  if (heads_.track)
+    keep.insert(cfg_.track_feature_extractor.intermediate_layer_idx.begin(),
+                cfg_.track_feature_extractor.intermediate_layer_idx.end());
   return keep;
 }
 
-VggtOutputs Vggt::forward(Recorder& rec, const TensorView& images, Capture* capture, const Progress& progress) {
+VggtOutputs Vggt::forward(Recorder& rec, const TensorView& images, Capture* capture, const Progress& progress,
+                          const QueryPoints* query_points) {
   if (images.shape.size() != 4 || images.shape[1] != 3)
     throw Error("images must be [S, 3, H, W], got " + shape_string(images.shape));
+  // Checked before the aggregator runs: a bad query fails fast.
+  if (heads_.track) {
+    if (!query_points) throw Error("the track head needs query points [N, 2] (x, y pixels in frame 0)");
+    check_query_points(query_points->shape, query_points->xy);
+  }
   VggtOutputs out;
   out.S = images.shape[0];
   out.H = images.shape[2];
@@ -63,6 +70,15 @@ VggtOutputs Vggt::forward(Recorder& rec, const TensorView& images, Capture* capt
   };
   if (heads_.depth) run_dpt("depth_head", cfg_.depth_head, out.depth, out.depth_conf);
   if (heads_.point) run_dpt("point_head", cfg_.point_head, out.world_points, out.world_points_conf);
+  if (heads_.track) {
+    TrackHeadOutputs t = TrackHead(w_, cfg_).forward(rec, agg, out.S, out.H, out.W, query_points->xy, capture);
+    out.N = query_points->shape[0];
+    out.track_list = std::move(t.track_list);
+    if (!out.track_list.empty()) out.track = out.track_list.back();
+    out.vis = std::move(t.vis);
+    out.conf = std::move(t.conf);
+    finish("track_head");
+  }
   return out;
 }
 

@@ -1,7 +1,7 @@
 #pragma once
 // vggt/models/vggt.py VGGT: the aggregator, then the requested heads.
 // Implemented: aggregator (with its DINOv2 patch embed), camera head, depth and
-// point heads (DPT). The track head is next (see the model issue).
+// point heads (DPT), track head (DPT features + BaseTrackerPredictor).
 #include <set>
 #include <vector>
 
@@ -9,9 +9,16 @@
 #include "model/config.h"
 #include "model/heads/camera_head.h"
 #include "model/heads/dpt_head.h"
+#include "model/heads/track_head.h"
 #include "model/weights.h"
 
 namespace vge::model {
+
+// Track queries for the track head: pixel coordinates (x, y) in frame 0, shape [N, 2].
+struct QueryPoints {
+  Shape shape;
+  std::vector<float> xy;
+};
 
 struct VggtOutputs {
   int64_t S = 0, H = 0, W = 0;
@@ -19,6 +26,10 @@ struct VggtOutputs {
   std::vector<float> pose_enc;                    // the last of pose_enc_list
   std::vector<float> depth, depth_conf;           // depth head: [S, H, W, 1], [S, H, W]
   std::vector<float> world_points, world_points_conf;  // point head: [S, H, W, 3], [S, H, W]
+  int64_t N = 0;                                  // track head: number of query points
+  std::vector<std::vector<float>> track_list;     // track head: iterations × [S, N, 2] pixels (x, y)
+  std::vector<float> track;                       // the last of track_list
+  std::vector<float> vis, conf;                   // track visibility / confidence (sigmoid): [S, N]
   std::vector<std::pair<std::string, double>> stage_seconds;  // wall time per module, in order
 };
 
@@ -26,12 +37,13 @@ class Vggt {
  public:
   Vggt(Weights& w, const VggtConfig& cfg, const HeadSet& heads);
 
-  // images [S, 3, H, W] in [0, 1] (batch 1).
+  // images [S, 3, H, W] in [0, 1] (batch 1). With the track head on, query_points is
+  // required (throws when missing or not [N, 2]); without it, it is ignored.
   VggtOutputs forward(Recorder& rec, const TensorView& images, Capture* capture = nullptr,
-                      const Progress& progress = {});
+                      const Progress& progress = {}, const QueryPoints* query_points = nullptr);
 
-  // Aggregator list entries the requested heads read (camera: the last; DPT heads: their
-  // intermediate_layer_idx), from the config.
+  // Aggregator list entries the requested heads read (camera: the last; DPT heads and the
+  // track head's feature extractor: their intermediate_layer_idx), from the config.
   std::set<int64_t> layers_needed() const;
 
  private:

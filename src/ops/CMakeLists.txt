@@ -10,7 +10,8 @@ add_library(vge_ops STATIC
   attention_prep.cpp
   tokens.cpp
   adaln.cpp
-  conv.cpp)
+  conv.cpp
+  track_sampling.cpp)
 target_link_libraries(vge_ops PUBLIC vge_runtime)
 
 # Plain CPU references of every op (tests, selfcheck, benchmarks).

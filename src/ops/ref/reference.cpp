@@ -217,4 +217,77 @@ std::vector<float> nhwc_to_nchw(std::span<const float> x, int64_t F, int64_t H, 
   return y;
 }
 
+// --- track head ---
+
+std::vector<float> avg_pool2x2_nchw(std::span<const float> x, int64_t F, int64_t C, int64_t H, int64_t W) {
+  const int64_t OH = H / 2, OW = W / 2;
+  std::vector<float> y(size_t(F * C * OH * OW));
+  for (int64_t fc = 0; fc < F * C; ++fc)
+    for (int64_t oy = 0; oy < OH; ++oy)
+      for (int64_t ox = 0; ox < OW; ++ox) {
+        const float* p = x.data() + fc * H * W + 2 * oy * W + 2 * ox;
+        y[(fc * OH + oy) * OW + ox] = (((p[0] + p[1]) + p[W]) + p[W + 1]) / 4.f;
+      }
+  return y;
+}
+
+std::vector<float> bilinear_sampler_nchw(std::span<const float> input, int64_t B, int64_t C, int64_t H, int64_t W,
+                                         std::span<const float> coords, int64_t R, bool border) {
+  std::vector<float> out(size_t(B * C * R));
+  // bilinear_sampler: coords * 2 / max(size - 1, 1) - 1, then grid_sample(align_corners=True)
+  // unnormalises by ((g + 1) / 2) * (size - 1).
+  const float scale_x = 2.f / float(std::max<int64_t>(W - 1, 1)), scale_y = 2.f / float(std::max<int64_t>(H - 1, 1));
+  for (int64_t b = 0; b < B; ++b)
+    for (int64_t r = 0; r < R; ++r) {
+      const float gx = coords[(b * R + r) * 2] * scale_x - 1.f, gy = coords[(b * R + r) * 2 + 1] * scale_y - 1.f;
+      float ix = (gx + 1.f) / 2.f * float(W - 1), iy = (gy + 1.f) / 2.f * float(H - 1);
+      if (border) {
+        ix = std::clamp(ix, 0.f, float(W - 1));
+        iy = std::clamp(iy, 0.f, float(H - 1));
+      }
+      const int64_t x0 = int64_t(std::floor(ix)), y0 = int64_t(std::floor(iy)), x1 = x0 + 1, y1 = y0 + 1;
+      const float nw = (float(x1) - ix) * (float(y1) - iy), ne = (ix - float(x0)) * (float(y1) - iy);
+      const float sw = (float(x1) - ix) * (iy - float(y0)), se = (ix - float(x0)) * (iy - float(y0));
+      auto in = [&](int64_t yy, int64_t xx) { return yy >= 0 && yy < H && xx >= 0 && xx < W; };
+      for (int64_t c = 0; c < C; ++c) {
+        const float* p = input.data() + (b * C + c) * H * W;
+        float v = 0;
+        if (in(y0, x0)) v += p[y0 * W + x0] * nw;
+        if (in(y0, x1)) v += p[y0 * W + x1] * ne;
+        if (in(y1, x0)) v += p[y1 * W + x0] * sw;
+        if (in(y1, x1)) v += p[y1 * W + x1] * se;
+        out[(b * C + c) * R + r] = v;
+      }
+    }
+  return out;
+}
+
+std::vector<float> corr_sample_level(std::span<const float> fmaps, int64_t S, int64_t C, int64_t H, int64_t W,
+                                     std::span<const float> targets, std::span<const float> coords, int64_t N,
+                                     float level_scale, int64_t radius) {
+  const int64_t side = 2 * radius + 1, R = side * side;
+  std::vector<float> out(size_t(S * N * R));
+  std::vector<float> corr(size_t(H * W)), grid(size_t(R * 2));
+  for (int64_t s = 0; s < S; ++s)
+    for (int64_t n = 0; n < N; ++n) {
+      // compute_corr_level: <target, fmap[:, y, x]> / sqrt(C) over the whole map.
+      const float* t = targets.data() + (s * N + n) * C;
+      for (int64_t i = 0; i < H * W; ++i) {
+        double acc = 0;
+        for (int64_t c = 0; c < C; ++c) acc += double(t[c]) * fmaps[(s * C + c) * H * W + i];
+        corr[i] = float(acc) / std::sqrt(float(C));
+      }
+      // delta[i][j] = (dy[i], dx[j]) added to (x, y).
+      const float cx = coords[(s * N + n) * 2] * level_scale, cy = coords[(s * N + n) * 2 + 1] * level_scale;
+      for (int64_t i = 0; i < side; ++i)
+        for (int64_t j = 0; j < side; ++j) {
+          grid[(i * side + j) * 2] = cx + float(i - radius);
+          grid[(i * side + j) * 2 + 1] = cy + float(j - radius);
+        }
+      const auto v = bilinear_sampler_nchw(corr, 1, 1, H, W, grid, R, false);
+      std::copy(v.begin(), v.end(), out.begin() + (s * N + n) * R);
+    }
+  return out;
+}
+
 }  // namespace vge::ref

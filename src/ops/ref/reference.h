@@ -63,4 +63,22 @@ std::vector<float> resize_bilinear_nchw(std::span<const float> x, int64_t F, int
 std::vector<float> nchw_to_nhwc(std::span<const float> x, int64_t F, int64_t C, int64_t H, int64_t W);
 std::vector<float> nhwc_to_nchw(std::span<const float> x, int64_t F, int64_t H, int64_t W, int64_t C);
 
+// --- track head (vggt/heads/track_modules) ---
+// F.avg_pool2d(kernel_size=2, stride=2) on NCHW [F, C, H, W] → [F, C, H/2, W/2].
+std::vector<float> avg_pool2x2_nchw(std::span<const float> x, int64_t F, int64_t C, int64_t H, int64_t W);
+
+// track_modules/utils.py bilinear_sampler (align_corners=True): input [B, C, H, W], pixel
+// coordinates (x, y) [B, R, 2] → [B, C, R], through F.grid_sample's normalise/unnormalise and
+// corner weights; border=false is padding_mode="zeros".
+std::vector<float> bilinear_sampler_nchw(std::span<const float> input, int64_t B, int64_t C, int64_t H, int64_t W,
+                                         std::span<const float> coords, int64_t R, bool border);
+
+// track_modules/blocks.py CorrBlock.corr_sample for one pyramid level, built as the official
+// code does (full correlation volume, then bilinear_sampler with zero padding):
+// fmaps [S, C, H, W], targets [S, N, C], coords [S, N, 2] at level 0 → [S, N, (2r+1)²],
+// sampled at coords * level_scale + delta (delta = meshgrid(dy, dx, indexing="ij")).
+std::vector<float> corr_sample_level(std::span<const float> fmaps, int64_t S, int64_t C, int64_t H, int64_t W,
+                                     std::span<const float> targets, std::span<const float> coords, int64_t N,
+                                     float level_scale, int64_t radius);
+
 }  // namespace vge::ref
