@@ -28,7 +28,7 @@ namespace {
 
 struct ModelArgs {
   std::string weights, config, size = "518x392", heads = "camera,depth,point", residency = "auto";
-  int64_t frames = 1;
+  int64_t frames = 1, queries = 256;
   bool json = false;
 };
 
@@ -48,6 +48,7 @@ void bench_model(const ModelArgs& a) {
   auto img = random_floats(size_t(a.frames * 3 * H * W), 5, 0.f, 1.f);
   Tensor images = Tensor::from_host(ctx, {a.frames, 3, H, W}, img.data(), "images");
   model::Vggt vggt(weights, cfg, heads);
+  const model::QueryPoints queries = model::grid_query_points(a.queries, W, H);
   Recorder rec(ctx);
   const bool tty = !a.json && isatty(fileno(stderr));
   model::Progress progress = [&](const std::string& stage, int64_t done, int64_t total) {
@@ -56,7 +57,7 @@ void bench_model(const ModelArgs& a) {
   };
   ctx.allocator().reset_peak();
   const auto t0 = std::chrono::steady_clock::now();
-  const auto out = vggt.forward(rec, images, nullptr, progress);
+  const auto out = vggt.forward(rec, images, nullptr, progress, &queries);
   const double total = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   rusage ru{};
   getrusage(RUSAGE_SELF, &ru);
@@ -92,6 +93,8 @@ void add_bench_model(CLI::App* bench) {
   cmd->add_option("--frames", a->frames, "frames S")->check(CLI::PositiveNumber);
   cmd->add_option("--size", a->size, "WxH, multiples of 14 (default 518x392)");
   cmd->add_option("--heads", a->heads, "heads to run (default camera,depth,point)");
+  cmd->add_option("--queries", a->queries, "track head: query points, on a grid over frame 0 (default 256)")
+      ->check(CLI::PositiveNumber);
   cmd->add_option("--weights-residency", a->residency, "auto | stream | resident");
   cmd->add_flag("--json", a->json, "machine-readable output");
   cmd->callback([a] { bench_model(*a); });

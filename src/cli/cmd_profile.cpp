@@ -24,7 +24,7 @@ namespace {
 
 struct ProfileArgs {
   std::string weights, config, size, heads = "camera,depth,point", residency = "auto";
-  int64_t frames = 1;
+  int64_t frames = 1, queries = 256;
   std::string op, shape;
   std::string load, compare, trace, save;
   int repeat = 0;  // 0: 1 for the model, 5 for one op
@@ -60,7 +60,7 @@ profile::Profile measure(const ProfileArgs& a, std::string& trace_written) {
   if (workload) {
     runs = profile::run_op(ctx, *workload, a.warmup, repeats);
   } else {
-    profile::ModelRunOptions o{a.weights, a.config, a.frames, 0, 0, a.heads, a.residency, a.warmup, repeats};
+    profile::ModelRunOptions o{a.weights, a.config, a.frames, 0, 0, a.heads, a.residency, a.warmup, repeats, a.queries};
     if (!a.size.empty() && std::sscanf(a.size.c_str(), "%ldx%ld", &o.width, &o.height) != 2)
       throw Error("--size " + a.size + ": expected WxH, multiples of 14 (e.g. 518x392)");
     const profile::ProgressFn progress = [tty](const std::string& what, int64_t done, int64_t total) {
@@ -115,6 +115,8 @@ void add_profile_command(CLI::App& app) {
   cmd->add_option("--frames", a->frames, "frames S (random images)")->check(CLI::PositiveNumber);
   cmd->add_option("--size", a->size, "WxH, multiples of 14 (default: the config's img_size, square)");
   cmd->add_option("--heads", a->heads, "heads to run (default camera,depth,point)");
+  cmd->add_option("--queries", a->queries, "track head: query points, on a grid over frame 0 (default 256)")
+      ->check(CLI::PositiveNumber);
   cmd->add_option("--weights-residency", a->residency, "auto | stream | resident");
   cmd->add_option("--op", a->op, "profile one op: linear|gemm, attention, conv, layernorm, softmax, add, gelu");
   cmd->add_option("--shape", a->shape, "the op's shape: gemm MxNxK, attention BxNxHxD, conv FxHxWxCxOC, "

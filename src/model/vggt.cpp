@@ -1,12 +1,28 @@
 #include "model/vggt.h"
 
 #include <chrono>
+#include <cmath>
 
 #include "runtime/vk_check.h"
 
 namespace vge::model {
 
 Vggt::Vggt(Weights& w, const VggtConfig& cfg, const HeadSet& heads) : w_(w), cfg_(cfg), heads_(heads) {}
+
+QueryPoints grid_query_points(int64_t n, int64_t W, int64_t H) {
+  if (n <= 0 || W <= 0 || H <= 0) throw Error("grid_query_points: n, W and H must be positive");
+  // cols/rows ≈ W/H and cols·rows ≈ n.
+  const int64_t cols = std::max<int64_t>(1, std::llround(std::sqrt(double(n) * double(W) / double(H))));
+  const int64_t rows = std::max<int64_t>(1, (n + cols - 1) / cols);
+  QueryPoints q;
+  for (int64_t r = 0; r < rows; ++r)
+    for (int64_t c = 0; c < cols && int64_t(q.xy.size()) / 2 < n; ++c) {
+      q.xy.push_back(float((double(c) + 0.5) * double(W) / double(cols)));
+      q.xy.push_back(float((double(r) + 0.5) * double(H) / double(rows)));
+    }
+  q.shape = {int64_t(q.xy.size()) / 2, 2};
+  return q;
+}
 
 std::set<int64_t> Vggt::layers_needed() const {
   std::set<int64_t> keep;

@@ -20,6 +20,10 @@ struct QueryPoints {
   std::vector<float> xy;
 };
 
+// About n queries on a regular grid over a W×H frame (cells of equal size, points at the cell
+// centres): what benchmarks, profiles and a reconstruction without chosen points track.
+QueryPoints grid_query_points(int64_t n, int64_t W, int64_t H);
+
 struct VggtOutputs {
   int64_t S = 0, H = 0, W = 0;
   std::vector<std::vector<float>> pose_enc_list;  // camera head: iterations × [S, 9]

@@ -44,6 +44,7 @@ TimedRuns run_model(Context& ctx, const ModelRunOptions& o, const ProgressFn& pr
   const auto img = random_images(size_t(o.frames * 3 * H * W));
   Tensor images = Tensor::from_host(ctx, {o.frames, 3, H, W}, img.data(), "images");
   model::Vggt vggt(weights, cfg, heads);
+  const model::QueryPoints queries = model::grid_query_points(o.queries, W, H);
   Recorder rec(ctx);
 
   TimedRuns out;
@@ -65,7 +66,7 @@ TimedRuns run_model(Context& ctx, const ModelRunOptions& o, const ProgressFn& pr
       }
       if (progress) progress(label + " " + stage, done, total);
     };
-    const auto result = vggt.forward(rec, images, nullptr, on_progress);
+    const auto result = vggt.forward(rec, images, nullptr, on_progress, &queries);
     const double t1 = host_now_us();
     if (!timed) continue;
     out.run_ends.push_back(rec.history().size());

@@ -34,6 +34,7 @@ struct ModelRunOptions {
   std::string heads = "camera,depth,point";
   std::string residency = "auto";  // auto | stream | resident
   int warmup = 1, repeats = 1;
+  int64_t queries = 256;  // track head: query points on a grid over frame 0
 };
 
 TimedRuns run_model(Context& ctx, const ModelRunOptions& o, const ProgressFn& progress = {});
