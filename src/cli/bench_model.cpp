@@ -30,6 +30,7 @@ struct ModelArgs {
   std::string weights, config, size = "518x392", heads = "camera,depth,point", residency = "auto";
   int64_t frames = 1, queries = 256;
   bool json = false;
+  bool memory_only = false;
 };
 
 void bench_model(const ModelArgs& a) {
@@ -50,6 +51,7 @@ void bench_model(const ModelArgs& a) {
   model::Vggt vggt(weights, cfg, heads);
   const model::QueryPoints queries = model::grid_query_points(a.queries, W, H);
   Recorder rec(ctx);
+  rec.set_memory_only(a.memory_only);
   const bool tty = !a.json && isatty(fileno(stderr));
   model::Progress progress = [&](const std::string& stage, int64_t done, int64_t total) {
     if (tty) std::fprintf(stderr, "\r  %-12s %lld/%lld   ", stage.c_str(), (long long)done, (long long)total);
@@ -68,15 +70,16 @@ void bench_model(const ModelArgs& a) {
   for (auto& [name, s] : out.stage_seconds) stages[name] = s;
   nlohmann::json j{{"op", "model"}, {"config", cfg.name}, {"frames", a.frames}, {"width", W}, {"height", H},
                    {"heads", heads.to_string()}, {"device", ctx.caps().name}, {"weights_streamed", weights.streaming()},
-                   {"seconds", total}, {"stages", stages}, {"peak_device_bytes", mem.peak_in_use},
+                   {"memory_only", a.memory_only}, {"seconds", total}, {"stages", stages}, {"peak_device_bytes", mem.peak_in_use},
                    {"peak_device_reserved_bytes", mem.peak_reserved}, {"peak_host_rss_bytes", uint64_t(ru.ru_maxrss) * 1024}};
   if (a.json) {
     std::cout << j.dump(2) << "\n";
     return;
   }
-  std::printf("model %s: S=%lld %lldx%lld, heads %s, on %s (weights %s)\n", cfg.name.c_str(), (long long)a.frames,
+  std::printf("model %s: S=%lld %lldx%lld, heads %s, on %s (weights %s)%s\n", cfg.name.c_str(), (long long)a.frames,
               (long long)W, (long long)H, heads.to_string().c_str(), ctx.caps().name.c_str(),
-              weights.streaming() ? "streamed per module" : "resident");
+              weights.streaming() ? "streamed per module" : "resident",
+              a.memory_only ? " — memory only: nothing executed, the times are not the model's" : "");
   for (auto& [name, s] : out.stage_seconds) std::printf("  %-12s %8.2f s\n", name.c_str(), s);
   std::printf("  %-12s %8.2f s\n", "total", total);
   std::printf("  peak device memory %s (reserved %s), peak host RSS %.2f GiB\n", format_bytes(mem.peak_in_use).c_str(),
@@ -96,6 +99,9 @@ void add_bench_model(CLI::App* bench) {
   cmd->add_option("--queries", a->queries, "track head: query points, on a grid over frame 0 (default 256)")
       ->check(CLI::PositiveNumber);
   cmd->add_option("--weights-residency", a->residency, "auto | stream | resident");
+  cmd->add_flag("--memory-only", a->memory_only,
+                "allocate and record everything as a real run, execute nothing: peak device memory in seconds "
+                "(times and outputs are meaningless)");
   cmd->add_flag("--json", a->json, "machine-readable output");
   cmd->callback([a] { bench_model(*a); });
 }

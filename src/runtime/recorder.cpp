@@ -96,6 +96,13 @@ void Recorder::dispatch_raw(const Kernel& k, std::initializer_list<Binding> bind
     throw Error("kernel " + k.spec.shader + ": dispatch of " + std::to_string(g.x) + "x" +
                 std::to_string(g.y) + "x" + std::to_string(g.z) +
                 " workgroups exceeds the device's maxComputeWorkGroupCount");
+  if (memory_only_) {
+    uint32_t i = 0;
+    for (const Binding& b : bindings) check_binding(k, i++, b);
+    if (info.op.empty()) info.op = k.spec.shader;
+    pending_.push_back(DispatchRecord{std::move(info), g, -1});
+    return;
+  }
   if (!recording_) begin();
 
   VkDescriptorSet set = allocate_set(k.set_layout);
@@ -104,16 +111,7 @@ void Recorder::dispatch_raw(const Kernel& k, std::initializer_list<Binding> bind
   std::vector<VkWriteDescriptorSet> writes(bindings.size());
   uint32_t i = 0;
   for (const Binding& b : bindings) {
-    const bool storage = k.spec.bindings[i] == BindingKind::Storage;
-    if (storage && b.span.size > caps.max_storage_buffer_range)
-      throw Error("kernel " + k.spec.shader + ": binding " + std::to_string(i) + " of " +
-                  format_bytes(b.span.size) + " exceeds maxStorageBufferRange (" +
-                  format_bytes(caps.max_storage_buffer_range) + "); the op must split it");
-    // Texel buffers are limited in elements, not bytes: how big reads reach past 128 MiB.
-    if (!storage && b.span.size / texel_bytes(b.texel_format) > caps.max_texel_buffer_elements)
-      throw Error("kernel " + k.spec.shader + ": texel binding " + std::to_string(i) + " of " +
-                  format_bytes(b.span.size) + " exceeds maxTexelBufferElements (" +
-                  std::to_string(caps.max_texel_buffer_elements) + ")");
+    check_binding(k, i, b);
     auto& w = writes[i];
     w.sType = VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET;
     w.dstSet = set;
@@ -179,6 +177,20 @@ void Recorder::dispatch_raw(const Kernel& k, std::initializer_list<Binding> bind
   pending_.push_back(DispatchRecord{std::move(info), g, -1});
 }
 
+void Recorder::check_binding(const Kernel& k, uint32_t i, const Binding& b) const {
+  const auto& caps = ctx_.caps();
+  const bool storage = k.spec.bindings[i] == BindingKind::Storage;
+  if (storage && b.span.size > caps.max_storage_buffer_range)
+    throw Error("kernel " + k.spec.shader + ": binding " + std::to_string(i) + " of " +
+                format_bytes(b.span.size) + " exceeds maxStorageBufferRange (" +
+                format_bytes(caps.max_storage_buffer_range) + "); the op must split it");
+  // Texel buffers are limited in elements, not bytes: how big reads reach past 128 MiB.
+  if (!storage && b.span.size / texel_bytes(b.texel_format) > caps.max_texel_buffer_elements)
+    throw Error("kernel " + k.spec.shader + ": texel binding " + std::to_string(i) + " of " +
+                format_bytes(b.span.size) + " exceeds maxTexelBufferElements (" +
+                std::to_string(caps.max_texel_buffer_elements) + ")");
+}
+
 void Recorder::release_transients() {
   for (auto v : views_) vkDestroyBufferView(ctx_.device(), v, nullptr);
   views_.clear();
@@ -187,6 +199,14 @@ void Recorder::release_transients() {
 }
 
 void Recorder::run() {
+  if (memory_only_) {  // nothing was recorded into the command buffer: only the bookkeeping
+    held_.clear();
+    span_us_ = -1;
+    if (keep_history_) history_.insert(history_.end(), pending_.begin(), pending_.end());
+    done_ = std::move(pending_);
+    pending_.clear();
+    return;
+  }
   if (!recording_) {
     held_.clear();
     done_.clear();

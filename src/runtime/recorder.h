@@ -75,6 +75,11 @@ class Recorder {
 
   Context& ctx() const { return ctx_; }
   size_t pending() const { return pending_.size(); }
+  // Memory-only mode: dispatches are checked and recorded but never executed (no command
+  // buffer, no submit), while every tensor is still allocated and freed exactly as in a real
+  // run. Measures the peak device memory of a workload in seconds; results are meaningless.
+  void set_memory_only(bool on) { memory_only_ = on; }
+  bool memory_only() const { return memory_only_; }
   // Profiling: when on, every run() appends its records to history() (across runs).
   void keep_history(bool on) { keep_history_ = on; }
   const std::vector<DispatchRecord>& history() const { return history_; }
@@ -88,6 +93,7 @@ class Recorder {
   VkDescriptorSet allocate_set(VkDescriptorSetLayout layout);
   void new_pool();
   void release_transients();
+  void check_binding(const Kernel& k, uint32_t i, const Binding& b) const;
 
   Context& ctx_;
   bool timestamps_ = false;
@@ -104,6 +110,7 @@ class Recorder {
   VkFence fence_ = VK_NULL_HANDLE;
   std::vector<Tensor> held_;
   bool keep_history_ = false;
+  bool memory_only_ = false;
   std::vector<DispatchRecord> history_;
 };
 

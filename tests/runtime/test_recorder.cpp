@@ -34,6 +34,37 @@ TEST(Recorder, DependentDispatchesInOneSubmitAreOrdered) {
   EXPECT_EQ(x.to_host()[0], float(steps + 1));
 }
 
+TEST(Recorder, MemoryOnlyRecordsButExecutesNothingAndStillChecks) {
+  Context& ctx = context();
+  const int64_t n = 257;
+  std::vector<float> zeros(n, 0.f), ones(n, 1.f);
+  GuardedTensor x(ctx, {n}, &zeros), one(ctx, {n}, &ones);
+  Recorder rec(ctx);
+  rec.set_memory_only(true);
+  rec.keep_history(true);
+  for (int i = 0; i < 3; ++i) ops::add(rec, x, one, x);
+  EXPECT_EQ(rec.pending(), 3u);
+  rec.run();
+  for (float v : x.to_host()) ASSERT_EQ(v, 0.f) << "memory-only must not execute dispatches";
+  EXPECT_EQ(rec.records().size(), 3u);
+  EXPECT_EQ(rec.history().size(), 3u);
+  EXPECT_EQ(rec.pending(), 0u);
+  // Binding limits are still enforced: a memory plan must fail where the real run would.
+  const uint64_t range = ctx.caps().max_storage_buffer_range;
+  if (range < (1ull << 31)) {
+    Tensor big(ctx, {int64_t(range / 4) + 64}, DType::F32, "big");
+    const Kernel& k = ctx.kernel({"elementwise", {BindingKind::Storage, BindingKind::Storage, BindingKind::Storage},
+                                  sizeof(ops::ElementwisePush), {64, 0}});
+    ops::ElementwisePush push{1, 1, 1.f};
+    EXPECT_THROW(rec.dispatch(k, {big.view().span, big.view().span, big.view().span}, push, {1}), Error);
+  }
+  // Back to normal: the same recorder executes again.
+  rec.set_memory_only(false);
+  ops::add(rec, x, one, x);
+  rec.run();
+  EXPECT_EQ(x.to_host()[0], 1.f);
+}
+
 TEST(Recorder, RejectsWrongBindingCountAndPushSize) {
   Context& ctx = context();
   const Kernel& k = ctx.kernel({"elementwise", {BindingKind::Storage, BindingKind::Storage, BindingKind::Storage},
