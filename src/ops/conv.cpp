@@ -92,12 +92,26 @@ void conv_transpose2d(Recorder& rec, const TensorView& x, const GemmWeight& weig
           "y must be " + shape_string({F, h * k, w * k, OC}) + ", got " + shape_string(y.shape));
   if (F * h * w == 0) return;
   Context& ctx = rec.ctx();
-  Tensor tmp(ctx, {F * h * w, k * k * OC}, DType::F32, "conv_transpose2d.gemm");
-  linear(rec, x.reshaped({F * h * w, C}), weight, bias, tmp);
+  // Frames go in chunks so that the GEMM result and the scattered output (the same number of
+  // floats) stay within maxStorageBufferRange: 8 frames of VGGT-1B's 4× layer are 130 MiB.
+  const int64_t frame_floats = h * w * k * k * OC;
+  const int64_t range_floats = int64_t(ctx.caps().max_storage_buffer_range / 4);
+  require(frame_floats <= range_floats, "conv_transpose2d",
+          "one frame's output (" + format_bytes(uint64_t(frame_floats) * 4) + ") exceeds maxStorageBufferRange");
+  const int64_t chunk = std::min(F, range_floats / frame_floats);
+  Tensor tmp(ctx, {chunk * h * w, k * k * OC}, DType::F32, "conv_transpose2d.gemm");
   const Kernel& kern = ctx.kernel({"pixel_shuffle", {BindingKind::Storage, BindingKind::Storage}, sizeof(PixelShufflePush), {kLocal}});
-  PixelShufflePush p{uint32_t(F), uint32_t(h), uint32_t(w), uint32_t(k), uint32_t(OC)};
-  rec.dispatch(kern, {tmp.view().span, y.span}, p, {grid_groups(ctx, y.numel(), kLocal)},
-               {"pixel_shuffle", shape_string(y.shape), 0, 8.0 * y.numel()});
+  // One scratch buffer serves every chunk: the recorder's barrier between dispatches orders
+  // chunk i's scatter read before chunk i+1's GEMM write.
+  for (int64_t f0 = 0; f0 < F; f0 += chunk) {
+    const int64_t n = std::min(chunk, F - f0);
+    const TensorView t = tmp.view().rows(0, n * h * w);
+    const TensorView yc = y.rows(f0, n);
+    linear(rec, x.rows(f0, n).reshaped({n * h * w, C}), weight, bias, t);
+    PixelShufflePush p{uint32_t(n), uint32_t(h), uint32_t(w), uint32_t(k), uint32_t(OC)};
+    rec.dispatch(kern, {t.span, yc.span}, p, {grid_groups(ctx, yc.numel(), kLocal)},
+                 {"pixel_shuffle", shape_string(yc.shape), 0, 8.0 * yc.numel()});
+  }
   rec.hold(std::move(tmp));
 }
 

@@ -45,17 +45,20 @@ void run(Recorder& rec, Elementwise op, const TensorView& a, const TensorView* b
   // Bindings stay within maxStorageBufferRange: split into chunks that are whole
   // multiples of b's length so the broadcast index restarts at 0 in every chunk.
   const uint64_t max_elems = ctx.caps().max_storage_buffer_range / 4;
-  // Chunk offsets stay 256-byte aligned: whole multiples of lcm(b_len, 64) elements.
-  const uint64_t unit = std::lcm(uint64_t(b_len), uint64_t(64));
-  require(unit <= max_elems, name, "b is larger than one storage binding");
+  // Chunk offsets stay 256-byte aligned: whole multiples of lcm(b_len, 64) elements. A b as
+  // large as a (no broadcast) is split with a, at the same offsets.
+  const bool b_whole = b && b_len == a.numel();
+  const uint64_t unit = b_whole ? 64 : std::lcm(uint64_t(b_len), uint64_t(64));
+  require(unit <= max_elems, name, "the broadcast operand b is larger than one storage binding");
   const uint64_t chunk = max_elems / unit * unit;
   const uint64_t total = uint64_t(a.numel());
   if (total == 0) return;  // nothing to bind: Vulkan ranges must be non-empty
   for (uint64_t first = 0; first < total; first += chunk) {
     const uint64_t n = std::min(chunk, total - first);
-    ElementwisePush push{static_cast<uint32_t>(n), static_cast<uint32_t>(b_len), alpha};
+    ElementwisePush push{static_cast<uint32_t>(n), static_cast<uint32_t>(b_whole ? n : b_len), alpha};
     const BufferSpan as = a.span.sub(first * 4, n * 4), ys = y.span.sub(first * 4, n * 4);
-    rec.dispatch(k, {as, b ? b->span : as, ys}, push, {grid_groups(ctx, n, local)},
+    const BufferSpan bs = !b ? as : b_whole ? b->span.sub(first * 4, n * 4) : b->span;
+    rec.dispatch(k, {as, bs, ys}, push, {grid_groups(ctx, n, local)},
                  {name, shape_string(a.shape), double(n), double(n) * 4.0 * (b ? 3 : 2)});
   }
 }

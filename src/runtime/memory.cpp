@@ -195,6 +195,7 @@ Buffer Allocator::allocate(VkDeviceSize bytes, const std::string& what) {
   b.used += need;
   stats_.in_use += need;
   stats_.peak_in_use = std::max(stats_.peak_in_use, stats_.in_use);
+  stats_.window_peak = std::max(stats_.window_peak, stats_.in_use);
 
   Buffer buf;
   buf.owner_ = this;

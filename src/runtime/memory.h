@@ -58,6 +58,7 @@ class Buffer {
 struct MemoryStats {
   uint64_t in_use = 0;       // bytes handed out to live buffers
   uint64_t peak_in_use = 0;  // maximum of in_use since creation / reset_peak()
+  uint64_t window_peak = 0;  // maximum of in_use since begin_window() (leaves peak_in_use alone)
   uint64_t reserved = 0;     // bytes of VkDeviceMemory currently allocated
   uint64_t peak_reserved = 0;
   uint64_t budget = 0;       // what we allow ourselves to reserve
@@ -79,6 +80,8 @@ class Allocator {
   VkDeviceSize block_size() const { return block_size_; }
   const MemoryStats& stats() const { return stats_; }
   void reset_peak() { stats_.peak_in_use = stats_.in_use; stats_.peak_reserved = stats_.reserved; }
+  // Starts a measurement window: how much one piece of work needs at most (stats().window_peak).
+  void begin_window() { stats_.window_peak = stats_.in_use; }
 
  private:
   friend class Buffer;

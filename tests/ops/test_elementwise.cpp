@@ -83,6 +83,34 @@ TEST(ElementwiseGelu, IsTheErfFormNotTanh) {
   EXPECT_NEAR(got[2], 0.3457312f, 2e-7);
 }
 
+TEST(ElementwiseLarge, SameSizeAndBroadcastOperandsBeyondOneBinding) {
+  // More floats than one storage binding holds (128 MiB on lavapipe): a same-size b is split
+  // with a; a broadcast row restarts in every chunk. Found by a memory-only S=10 run of VGGT-1B.
+  Context& ctx = context();
+  const uint64_t range = ctx.caps().max_storage_buffer_range;
+  if (range >= (1ull << 30)) GTEST_SKIP() << "device allows bindings of " << range << " bytes";
+  const int64_t len = 1000, rows = int64_t(range / 4) / len + 7, n = rows * len;
+  std::vector<float> ah(n), bh(n), rh(len);
+  for (int64_t i = 0; i < n; ++i) {
+    ah[size_t(i)] = float(i % 1009);
+    bh[size_t(i)] = float(i % 997) * 0.5f;
+  }
+  for (int64_t i = 0; i < len; ++i) rh[size_t(i)] = float(i) * 0.25f;
+  Tensor a = Tensor::from_host(ctx, {rows, len}, ah.data(), "a"), b = Tensor::from_host(ctx, {rows, len}, bh.data(), "b"),
+         r = Tensor::from_host(ctx, {len}, rh.data(), "r"), y(ctx, {rows, len}, DType::F32, "y");
+  Recorder rec(ctx);
+  ops::add(rec, a, b, y);
+  rec.run();
+  auto got = y.to_host(ctx);
+  for (int64_t i = 0; i < n; i += 4099) ASSERT_EQ(got[size_t(i)], ah[size_t(i)] + bh[size_t(i)]) << i;
+  ASSERT_EQ(got[size_t(n - 1)], ah[size_t(n - 1)] + bh[size_t(n - 1)]);
+  ops::add(rec, a, r, y);
+  rec.run();
+  got = y.to_host(ctx);
+  for (int64_t i = 0; i < n; i += 4099) ASSERT_EQ(got[size_t(i)], ah[size_t(i)] + rh[size_t(i % len)]) << i;
+  ASSERT_EQ(got[size_t(n - 1)], ah[size_t(n - 1)] + rh[size_t((n - 1) % len)]);
+}
+
 TEST(ElementwiseErrors, RejectsNonBroadcastingShapes) {
   Context& ctx = context();
   Tensor a(ctx, {4, 5}, DType::F32, "a"), b(ctx, {3}, DType::F32, "b"), y(ctx, {4, 5}, DType::F32, "y");

@@ -193,13 +193,30 @@ Tensor DptHead::chunk_forward(Recorder& rec, const AggregatorOutput& agg, int64_
 DptOutputs DptHead::forward(Recorder& rec, const AggregatorOutput& agg, int64_t S, int64_t H, int64_t W, Capture* capture) {
   Context& ctx = rec.ctx();
   DptOutputs out;
-  const int64_t chunk = cfg_.frames_chunk_size > 0 ? cfg_.frames_chunk_size : S;
-  for (int64_t f0 = 0; f0 < S; f0 += chunk) {
-    const int64_t n = std::min(chunk, S - f0);
-    Tensor raw = chunk_forward(rec, agg, f0, n, H, W, capture);
+  int64_t chunk = cfg_.frames_chunk_size > 0 ? cfg_.frames_chunk_size : S;
+  // The official chunk (8 frames) does not always fit: at 518×392 one frame of a 1B DPT head
+  // peaks near 250 MB. Frame 0 runs alone and measures that; the other chunks are sized to what
+  // the device budget has left. Frames are independent, so the result does not depend on it.
+  // (With a capture — tests, debugging — the official chunks are kept: captures are keyed by chunk.)
+  int64_t measure_frames = !capture && chunk > 1 && S > 1 ? 1 : 0;
+  for (int64_t f0 = 0; f0 < S;) {
+    const int64_t n = measure_frames ? 1 : std::min(chunk, S - f0);
+    Allocator& alloc = ctx.allocator();
+    const uint64_t before = alloc.stats().in_use;
+    alloc.begin_window();
+    const int64_t first = f0;
+    f0 += n;
+    Tensor raw = chunk_forward(rec, agg, first, n, H, W, capture);
+    if (measure_frames) {
+      const MemoryStats& m = alloc.stats();
+      const uint64_t per_frame = std::max<uint64_t>(1, m.window_peak - before);
+      const uint64_t left = m.budget > m.in_use ? m.budget - m.in_use : 0;
+      chunk = std::clamp<int64_t>(int64_t(double(left) * 0.75 / double(per_frame)), 1, chunk);
+      measure_frames = 0;
+    }
     const auto v = raw.to_host(ctx);  // NHWC [n, H', W', channels]
     const int64_t C = raw.shape()[3], pixels = n * raw.shape()[1] * raw.shape()[2];
-    if (capture) capture->put_host(prefix_ + ".raw@" + std::to_string(f0), raw.shape(), v);
+    if (capture) capture->put_host(prefix_ + ".raw@" + std::to_string(first), raw.shape(), v);
     if (cfg_.feature_only) {
       out.preds.insert(out.preds.end(), v.begin(), v.end());
       out.preds_shape = {S, raw.shape()[1], raw.shape()[2], C};
