@@ -80,6 +80,29 @@ TEST(ConvTranspose2d, KernelEqualsStride) {
   }
 }
 
+TEST(ConvTranspose2d, OutputBeyondOneBindingGoesInFrameChunks) {
+  // More output floats than one storage binding holds: the op splits frames (VGGT-1B's 4× layer
+  // at 8 frames is 130 MiB). Chunks must land on the right frames.
+  Context& ctx = context();
+  const uint64_t range = ctx.caps().max_storage_buffer_range;
+  if (range >= (1ull << 30)) GTEST_SKIP() << "device allows bindings of " << range << " bytes";
+  const int64_t k = 4, C = 3, H = 32, W = 33, OC = 64;
+  const int64_t frame_floats = H * W * k * k * OC, F = int64_t(range / 4) / frame_floats + 2;
+  auto x = random_floats(F * C * H * W, test_seed()), w = random_floats(C * OC * k * k, test_seed() + 1),
+       b = random_floats(OC, test_seed() + 2);
+  auto xh = ref::nchw_to_nhwc(x, F, C, H, W);
+  auto wg = ops::conv_transpose_weight_to_gemm(w, C, OC, k);
+  auto bg = ops::tile_bias(b, k * k);
+  Tensor tx = Tensor::from_host(ctx, {F, H, W, C}, xh.data(), "x"), tw = Tensor::from_host(ctx, {k * k * OC, C}, wg.data(), "w"),
+         tb = Tensor::from_host(ctx, {k * k * OC}, bg.data(), "b"), ty(ctx, {F, H * k, W * k, OC}, DType::F32, "y");
+  Recorder rec(ctx);
+  const TensorView bv = tb.view();
+  ops::conv_transpose2d(rec, tx, tw, &bv, k, ty);
+  rec.run();
+  auto want = ref::conv_transpose2d_nchw(x, F, C, H, W, w, b, OC, k);
+  expect_close(ref::nhwc_to_nchw(ty.to_host(ctx), F, H * k, W * k, OC), want, 1e-5, 1e-12, "frame chunks");
+}
+
 TEST(ResizeBilinear, AlignCornersUpAndDown) {
   Context& ctx = context();
   struct R {
