@@ -13,6 +13,7 @@
 #include "cli/commands.h"
 #include "pipeline/reconstruct.h"
 #include "pipeline/weights_locator.h"
+#include "select/embedder.h"
 
 namespace vge::cli {
 
@@ -21,6 +22,8 @@ namespace {
 struct ReconstructArgs {
   std::string input, weights, config, out = "reconstruction", select = "kcenter", mode = "crop";
   std::string heads = "camera,depth,point", points_from = "depth", residency = "auto";
+  std::string embedding = "dino", pooling = "cls";
+  int embed_res = 224;
   int64_t frames = 8, stride = 1;
   uint64_t seed = 0;
   int target_size = 518;
@@ -63,6 +66,11 @@ void run(const ReconstructArgs& a) {
   o.frames.seed = a.seed;
   o.frames.stride = a.stride;
   o.frames.strict = a.strict;
+  if (a.embedding != "dino" && a.embedding != "weightfree")
+    throw Error("--embedding " + a.embedding + ": expected dino or weightfree");
+  o.frames.embedder.pooling = select::parse_pooling(a.pooling);
+  o.frames.embedder.resolution = a.embed_res;
+  o.frames.embedder.config = a.config;
   o.mode = io::parse_preprocess_mode(a.mode);
   o.target_size = a.target_size;
   o.heads = model::parse_heads(a.heads);
@@ -75,6 +83,7 @@ void run(const ReconstructArgs& a) {
   const auto w = pipeline::require_weights(a.weights);
   o.weights = w.path;
   o.weights_source = w.source;
+  if (a.embedding == "dino") o.frames.embedder.weights = w.path;  // selection on the checkpoint's own DINOv2
 
   const bool tty = !a.quiet && !a.json && isatty(fileno(stderr));
   pipeline::ReconstructCallbacks cb;
@@ -131,6 +140,11 @@ void add_reconstruct_command(CLI::App& app) {
       ->check(CLI::PositiveNumber)
       ->capture_default_str();
   cmd->add_flag("--strict", a->strict, "an unreadable frame is an error (default: skipped with a warning)");
+  cmd->add_option("--embedding", a->embedding,
+                  "selection embedding: dino (the checkpoint's own DINOv2 patch embed) | weightfree (no model, fast)")
+      ->capture_default_str();
+  cmd->add_option("--pooling", a->pooling, "dino: cls (CLS token) | mean (mean of patch tokens)")->capture_default_str();
+  cmd->add_option("--embed-res", a->embed_res, "dino: short side frames are resized to (224 or 518)")->capture_default_str();
   cmd->add_option("--mode", a->mode, "preprocessing: crop (width = target size) | pad (square, white)")
       ->check(CLI::IsMember({"crop", "pad"}))
       ->capture_default_str();

@@ -59,7 +59,8 @@ FrameChoice choose_frames(const FrameChoiceOptions& o, Context* gpu, const fs::p
 
   FrameChoice c;
   const auto t_embed = std::chrono::steady_clock::now();
-  auto embedder = select::make_embedder({});  // weight-free: selection must not need the model
+  // The embedder lives only for this step: its device memory is free again before inference.
+  auto embedder = all ? select::make_embedder({}) : select::make_embedder(o.embedder);
   const select::Embeddings emb = select::embed_frames(*source, *embedder, progress);
   c.embed_seconds = seconds_since(t_embed);
   c.source_kind = source->kind();

@@ -1,7 +1,8 @@
 #pragma once
 // Step 1 of reconstruct: which frames of INPUT go to the model. Reads every frame
-// of the source (folder, TUM/ETH3D list, video, path list), embeds it with the
-// weight-free embedder and picks `frames` of them with a selection strategy; "all"
+// of the source (folder, TUM/ETH3D list, video, path list), embeds it (DINOv2 from the
+// checkpoint's own aggregator.patch_embed, or the weight-free embedder) and picks
+// `frames` of them with a selection strategy; "all"
 // keeps every frame. The result names, for each chosen frame, the image file the
 // preprocessing reads: the file itself, or for a video the frame saved as PNG
 // (lossless, so the model sees the decoded pixels).
@@ -15,6 +16,7 @@
 #include <vector>
 
 #include "io/frames.h"
+#include "select/embedder.h"
 
 namespace vge {
 class Context;
@@ -30,6 +32,7 @@ struct FrameChoiceOptions {
   uint64_t seed = 0;                 // random, kmeans
   int64_t stride = 1;                // keep every stride-th frame of the source
   bool strict = false;               // an unreadable frame is an error instead of skipped
+  select::EmbedderOptions embedder;  // weights empty: the weight-free embedder
 };
 
 // "all" or one of select::parse_strategy's names; throws vge::Error listing the choices.

@@ -2,10 +2,9 @@
 // Image -> embedding. Selection only needs distances between frames, so anything
 // that maps a frame to a fixed-length vector plugs in here:
 //   - WeightFreeEmbedder (weightfree_embedder.h): works out of the box, no weights;
-//   - the DINOv2 embedder (model issue): VGGT's own aggregator.patch_embed (a DINOv2
-//     ViT-L/14) run on the GPU, CLS token or mean of patch tokens. make_embedder() is
-//     the seam: it receives the weights path, pooling and resolution and will construct
-//     that embedder once the model exists; until then it says so.
+//   - the DINOv2 embedder (dino_embedder.h): VGGT's own aggregator.patch_embed (a DINOv2
+//     ViT-L/14) run on the GPU, CLS token or mean of patch tokens.
+// make_embedder() picks one from the options (weights given: DINOv2).
 #include <cstdint>
 #include <filesystem>
 #include <memory>

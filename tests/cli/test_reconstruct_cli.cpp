@@ -32,6 +32,15 @@ TEST(ReconstructCli, JsonSummaryOnStdout) {
   EXPECT_GT(j["timings_s"]["inference"].get<double>(), 0);
   EXPECT_TRUE(j["memory"].contains("peak_device_bytes"));
   EXPECT_TRUE(fs::exists(tmp / "out" / "report.json"));
+  // With weights, frames are chosen on the checkpoint's own DINOv2; --embedding weightfree opts out.
+  std::ifstream sel(tmp / "out" / "selection.json");
+  const auto selection = nlohmann::json::parse(sel);
+  EXPECT_NE(selection.dump().find("dino"), std::string::npos) << selection.dump();
+  const auto wf = run_cli(tmp, "reconstruct '" + kFrames.string() + "' " + tiny_args() + " --frames 2 --embedding weightfree --out '" +
+                                   (tmp / "out_wf").string() + "' --json");
+  ASSERT_EQ(wf.rc, 0) << wf.err;
+  std::ifstream sel_wf(tmp / "out_wf" / "selection.json");
+  EXPECT_NE(nlohmann::json::parse(sel_wf).dump().find("weightfree"), std::string::npos);
 }
 
 TEST(ReconstructCli, NoWeightsSaysHowToGetThem) {
