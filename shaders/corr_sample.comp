@@ -41,10 +41,12 @@ void main() {
     const float bx = floor(cx), by = floor(cy);
     const int x_first = int(bx) - int(pc.radius), y_first = int(by) - int(pc.radius);
     // corner[a * win + b]: correlation at (x_first + a, y_first + b), 0 outside the map.
+    // A 1-pixel side: bilinear_sampler scales by 2 / max(size - 1, 1) and grid_sample then maps
+    // every coordinate to pixel 0 (in bounds, weight 1): all corners along it read index 0.
     for (uint a = 0u; a < win; ++a) {
-      const int xx = x_first + int(a);
+      const int xx = pc.W == 1u ? 0 : x_first + int(a);
       for (uint b = 0u; b < win; ++b) {
-        const int yy = y_first + int(b);
+        const int yy = pc.H == 1u ? 0 : y_first + int(b);
         float acc = 0.0;
         if (xx >= 0 && yy >= 0 && xx < int(pc.W) && yy < int(pc.H)) {
           const uint m = ((s * pc.H + uint(yy)) * pc.W + uint(xx)) * pc.C, q = p * pc.C;

@@ -75,9 +75,7 @@ void corr_sample(Recorder& rec, const TensorView& fmap, const TensorView& feats,
   require_f32(out, "corr_sample", "out");
   const int64_t S = fmap.shape[0], H = fmap.shape[1], W = fmap.shape[2], C = fmap.shape[3];
   require(radius >= 0 && radius <= 5, "corr_sample", "radius must be in [0, 5], got " + std::to_string(radius));
-  require(H >= 2 && W >= 2, "corr_sample",
-          "pyramid level " + std::to_string(H) + "x" + std::to_string(W) +
-              " is below 2x2 (too many corr_levels for this image size)");
+  require(H >= 1 && W >= 1, "corr_sample", "empty pyramid level " + std::to_string(H) + "x" + std::to_string(W));
   require(feats.shape.size() == 2 && feats.shape[1] == C, "corr_sample",
           "feats must be [P, " + std::to_string(C) + "], got " + shape_string(feats.shape));
   const int64_t P = feats.shape[0], side = 2 * radius + 1;

@@ -78,7 +78,8 @@ TEST(CorrSample, MatchesFullVolumeThenGridSample) {
   Context& ctx = context();
   for (CorrCase c : {CorrCase{3, 5, 21, 28, 16, 2, 1.f}, CorrCase{3, 5, 10, 14, 16, 2, 0.5f},
                      CorrCase{2, 7, 5, 7, 13, 2, 0.25f}, CorrCase{1, 3, 9, 11, 4, 4, 1.f},
-                     CorrCase{2, 1, 2, 3, 6, 1, 0.125f}}) {
+                     CorrCase{2, 1, 2, 3, 6, 1, 0.125f}, CorrCase{2, 3, 1, 2, 5, 4, 0.015625f},
+                     CorrCase{1, 4, 3, 1, 8, 2, 0.25f}, CorrCase{2, 2, 1, 1, 4, 1, 0.5f}}) {
     const std::string what = std::to_string(c.S) + "x" + std::to_string(c.N) + " " + std::to_string(c.H) + "x" +
                              std::to_string(c.W) + " C" + std::to_string(c.C) + " r" + std::to_string(c.radius);
     const uint32_t seed = test_seed() + uint32_t(c.H * 31 + c.W);
@@ -117,10 +118,10 @@ TEST(CorrSample, MatchesFullVolumeThenGridSample) {
 TEST(CorrSample, RejectsBadShapes) {
   Context& ctx = context();
   Tensor fm(ctx, {2, 4, 4, 8}, DType::F32, "fm"), feats(ctx, {6, 8}, DType::F32, "f"), coords(ctx, {6, 2}, DType::F32, "c"),
-      out(ctx, {6, 25}, DType::F32, "o"), small(ctx, {2, 1, 4, 8}, DType::F32, "s");
+      out(ctx, {6, 25}, DType::F32, "o"), empty(ctx, {2, 0, 4, 8}, DType::F32, "s");
   Recorder rec(ctx);
   EXPECT_THROW(ops::corr_sample(rec, fm, feats, coords, 1.f, 2, out, 1), Error);     // no room at column 1
-  EXPECT_THROW(ops::corr_sample(rec, small, feats, coords, 1.f, 2, out, 0), Error);  // level below 2x2
+  EXPECT_THROW(ops::corr_sample(rec, empty, feats, coords, 1.f, 2, out, 0), Error);  // empty level
   EXPECT_THROW(ops::corr_sample(rec, fm, feats, out, 1.f, 2, out, 0), Error);        // coords not [P, 2]
 }
 

@@ -100,6 +100,13 @@ CorrBlock::CorrBlock(Recorder& rec, const TensorView& fmaps, int64_t num_levels,
   levels_.push_back(level0_);
   for (int64_t l = 1; l < num_levels; ++l) {
     const Shape& s = levels_.back().shape;
+    // F.avg_pool2d(2, 2) of a 1-pixel side is empty: the official model fails there too.
+    if (s[1] < 2 || s[2] < 2)
+      throw Error("track head: correlation pyramid level " + std::to_string(l) + " would be empty (level " +
+                  std::to_string(l - 1) + " is " + std::to_string(s[1]) + "x" + std::to_string(s[2]) + "); " +
+                  std::to_string(num_levels) + " corr_levels need feature maps of at least " +
+                  std::to_string(int64_t(1) << (num_levels - 1)) + " pixels per side (images of " +
+                  std::to_string(int64_t(2) << (num_levels - 1)) + " for the 1B model's down_ratio 2)");
     Tensor next(rec.ctx(), {s[0], s[1] / 2, s[2] / 2, s[3]}, DType::F32, "corr_block.level" + std::to_string(l));
     ops::avg_pool2x2_nhwc(rec, levels_.back(), next);
     levels_.push_back(next.view());
