@@ -28,7 +28,8 @@ vge_add_test(test_eval_io io/test_pose_conventions.cpp io/test_trajectory_io.cpp
 find_package(ZLIB REQUIRED)  # test_depth_export checks the PNG chunk CRC with zlib's crc32
 target_link_libraries(test_eval_io PRIVATE vge_io ZLIB::ZLIB)
 vge_add_test(test_eval eval/test_umeyama.cpp eval/test_ate_vs_evo.cpp eval/test_rpe.cpp eval/test_pose_auc.cpp
-             eval/test_pointcloud_metrics.cpp eval/test_coverage_sweep.cpp eval/test_plots.cpp eval/test_pose_pairs.cpp)
+             eval/test_pointcloud_metrics.cpp eval/test_coverage_sweep.cpp eval/test_plots.cpp eval/test_pose_pairs.cpp
+             eval/test_sweep_scored.cpp)
 target_link_libraries(test_eval PRIVATE vge_eval)
 # The CLI end to end: evo's numbers, the exact copy, an error, the sweep.
 set(vge_eval_data ${CMAKE_CURRENT_SOURCE_DIR}/data/eval)
@@ -52,6 +53,12 @@ add_test(NAME EvalCli.sweep_writes_table_csv_and_plots
                  --seeds 3 --out ${CMAKE_CURRENT_BINARY_DIR}/eval_sweep_castle)
 set_tests_properties(EvalCli.sweep_writes_table_csv_and_plots PROPERTIES
                      PASS_REGULAR_EXPRESSION "size 31 skipped.*random +10 .*wrote .*results.csv")
+# `sweep --weights`: VGGT's ATE per subset, the tiny fixture model on the shipped TUM sample.
+vge_add_test(test_sweep_cli eval/test_sweep_weights_cli.cpp)
+target_link_libraries(test_sweep_cli PRIVATE vge_pipeline)
+add_dependencies(test_sweep_cli vggt-edge)
+target_compile_definitions(test_sweep_cli PRIVATE VGE_CLI="$<TARGET_FILE:vggt-edge>"
+                           VGE_DEMO_DATA="${PROJECT_SOURCE_DIR}/data/demo/tum_fr3_office_sg17")
 # --- selection issue tests ---
 vge_add_test(test_dino_embedder select/test_dino_embedder.cpp)
 target_link_libraries(test_dino_embedder PRIVATE vge_select)

@@ -8,7 +8,9 @@ add_library(vge_pipeline STATIC
   point_cloud_builder.cpp
   scene_exports.cpp
   ground_truth_eval.cpp
+  vggt_run.cpp
   reconstruct.cpp
+  subset_cameras.cpp
   demo.cpp)
 target_include_directories(vge_pipeline PUBLIC ${PROJECT_SOURCE_DIR}/src ${PROJECT_SOURCE_DIR}/include)
 target_link_libraries(vge_pipeline PUBLIC vge_model vge_select vge_eval vge_io)

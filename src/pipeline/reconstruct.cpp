@@ -7,15 +7,10 @@
 #include <memory>
 
 #include "io/atomic_file.h"
-#include "io/safetensors.h"
-#include "model/checkpoint_spec.h"
-#include "model/checkpoint_validate.h"
-#include "model/vggt.h"
-#include "model/weights.h"
 #include "pipeline/ground_truth_eval.h"
 #include "pipeline/staged_output_dir.h"
+#include "pipeline/vggt_run.h"
 #include "runtime/context.h"
-#include "runtime/recorder.h"
 #include "vggt_edge/version.h"
 
 namespace vge::pipeline {
@@ -63,15 +58,6 @@ std::string resolutions_text(const std::map<std::pair<int, int>, int64_t>& res) 
   return s;
 }
 
-void load_checkpoint(const ReconstructOptions& o, model::VggtConfig& cfg, std::shared_ptr<io::SafetensorsFile>& file) {
-  cfg = o.config.empty() ? model::vggt_1b_config() : model::load_config(o.config);
-  if (!cfg.enabled_heads().contains(o.heads))
-    throw Error("--heads " + o.heads.to_string() + ": the model config enables only " + cfg.enabled_heads().to_string());
-  file = std::make_shared<io::SafetensorsFile>(o.weights);
-  // Every problem at once, before any frame is read (a wrong --config shows as mis-shaped tensors).
-  model::require_valid_checkpoint(*file, model::checkpoint_spec(cfg), o.heads);
-}
-
 }  // namespace
 
 void validate_options(const ReconstructOptions& o) {
@@ -105,9 +91,7 @@ ReconstructResult run_stages(const ReconstructOptions& o, const ReconstructCallb
     if (cb.warn) cb.warn(w);
   };
   const fs::path& stage_dir = dir.staging();
-  model::VggtConfig cfg;
-  std::shared_ptr<io::SafetensorsFile> file;
-  load_checkpoint(o, cfg, file);
+  const auto [cfg, file] = open_checkpoint(o.weights, o.config, o.heads);
   std::unique_ptr<Context> owned;
   if (!ctx_in) owned = std::make_unique<Context>();
   Context& ctx = ctx_in ? *ctx_in : *owned;
@@ -143,13 +127,10 @@ ReconstructResult run_stages(const ReconstructOptions& o, const ReconstructCallb
     model::Weights weights(ctx, file);
     if (o.residency != "auto") weights.set_streaming(o.residency == "stream");
     streamed = weights.streaming();
-    Tensor images = Tensor::from_host(ctx, {batch.S, 3, batch.H, batch.W}, batch.images.data(), "images");
-    model::Vggt vggt(weights, cfg, o.heads);
-    Recorder rec(ctx);
     const model::Progress progress = [&](const std::string& stage, int64_t done, int64_t total) {
       if (cb.progress) cb.progress("inference", stage + " " + std::to_string(done) + "/" + std::to_string(total));
     };
-    out = vggt.forward(rec, images, nullptr, progress);
+    out = run_vggt(weights, cfg, o.heads, batch, progress);
   }
   const auto mem = ctx.allocator().stats();
   clock.end(std::string("weights ") + (streamed ? "streamed per module" : "resident"));
