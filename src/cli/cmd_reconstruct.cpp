@@ -24,7 +24,7 @@ struct ReconstructArgs {
   std::string heads = "camera,depth,point", points_from = "depth", residency = "auto";
   std::string embedding = "dino", pooling = "cls";
   int embed_res = 224;
-  int64_t frames = 8, stride = 1;
+  int64_t frames = 8, stride = 1, track_points = 256;
   uint64_t seed = 0;
   int target_size = 518;
   double conf_percentile = 50, conf_threshold = -1;
@@ -41,12 +41,12 @@ Weights: --weights, else $VGGT_EDGE_WEIGHTS, else $XDG_CACHE_HOME/vggt-edge/mode
 (~/.cache/vggt-edge/model.safetensors). Without any, the error says how to get them.
 
 DIR receives: points.ply, colmap/{cameras,images,points3D}.txt, trajectory.tum, depth/<frame>.png
-(16-bit mm) and .pfm (float m), selection.json, report.json; with ground truth also eval.json,
+(16-bit mm) and .pfm (float m), selection.json, report.json; with --heads ...,track also tracks.csv; with ground truth also eval.json,
 trajectory_plot.png and groundtruth.tum. It is written as DIR.partial-<pid> and renamed when
 complete; an existing DIR is refused unless --overwrite (and replaced only if it is a vggt-edge
 output).)";
 
-std::string heads_default_note() { return "camera,depth,point (the default; the track head is not implemented yet)"; }
+std::string heads_default_note() { return "camera,depth,point (the default), track (adds tracks.csv)"; }
 
 void print_tty_stage(const std::string& stage, double seconds, const std::string& summary) {
   std::fprintf(stderr, "\r\033[K%-10s %7.1f s  %s\n", stage.c_str(), seconds, summary.c_str());
@@ -78,6 +78,7 @@ void run(const ReconstructArgs& a) {
   o.cloud.percentile = a.conf_percentile;
   o.cloud.threshold = a.conf_threshold;
   o.residency = a.residency;
+  o.track_points = a.track_points;
   o.overwrite = a.overwrite;
   pipeline::validate_options(o);  // usage mistakes before looking for weights
   const auto w = pipeline::require_weights(a.weights);
@@ -151,6 +152,8 @@ void add_reconstruct_command(CLI::App& app) {
   cmd->add_option("--target-size", a->target_size, "model input width (crop) or side (pad), a multiple of 14")
       ->capture_default_str();
   cmd->add_option("--heads", a->heads, "heads to run: " + heads_default_note());
+  cmd->add_option("--track-points", a->track_points, "track head: query points on a grid over the first frame")
+      ->capture_default_str();
   cmd->add_option("--points-from", a->points_from, "depth (depth map + camera, more accurate) | points (point head)")
       ->check(CLI::IsMember({"depth", "points"}))
       ->capture_default_str();

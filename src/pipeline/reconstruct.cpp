@@ -65,7 +65,8 @@ void validate_options(const ReconstructOptions& o) {
   if (!fs::exists(o.input, ec)) throw Error(o.input.string() + ": no such file or folder");
   if (o.target_size < 14 || o.target_size % 14)
     throw Error("--target-size " + std::to_string(o.target_size) + ": must be a positive multiple of 14 (the patch size)");
-  if (o.heads.track) throw Error("--heads: the track head is not implemented yet; use camera,depth,point");
+  if (o.heads.track && o.track_points < 1)
+    throw Error("--track-points " + std::to_string(o.track_points) + ": must be at least 1");
   if (!o.heads.camera) throw Error("--heads " + o.heads.to_string() + ": reconstruct needs the camera head (cameras, trajectory)");
   if (o.cloud.source == PointSource::DepthUnprojection && !o.heads.depth)
     throw Error("--heads " + o.heads.to_string() + ": points from depth need the depth head (or --points-from points)");
@@ -130,7 +131,17 @@ ReconstructResult run_stages(const ReconstructOptions& o, const ReconstructCallb
     const model::Progress progress = [&](const std::string& stage, int64_t done, int64_t total) {
       if (cb.progress) cb.progress("inference", stage + " " + std::to_string(done) + "/" + std::to_string(total));
     };
-    out = run_vggt(weights, cfg, o.heads, batch, progress);
+    // Track queries: a grid over the part of frame 0 that shows the image (not the padding).
+    model::QueryPoints queries;
+    if (o.heads.track) {
+      const PixelRect r = content_rect(batch.transforms.at(0), batch.H, batch.W);
+      queries = model::grid_query_points(o.track_points, r.x1 - r.x0, r.y1 - r.y0);
+      for (size_t i = 0; i < queries.xy.size(); i += 2) {
+        queries.xy[i] += float(r.x0);
+        queries.xy[i + 1] += float(r.y0);
+      }
+    }
+    out = run_vggt(weights, cfg, o.heads, batch, progress, o.heads.track ? &queries : nullptr);
   }
   const auto mem = ctx.allocator().stats();
   clock.end(std::string("weights ") + (streamed ? "streamed per module" : "resident"));

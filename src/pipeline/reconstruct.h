@@ -35,6 +35,7 @@ struct ReconstructOptions {
   model::HeadSet heads = {true, true, true, false};
   CloudOptions cloud;
   std::string residency = "auto";     // weights: auto | stream | resident
+  int64_t track_points = 256;         // track head: queries on a grid over frame 0's image
   bool overwrite = false;
 };
 

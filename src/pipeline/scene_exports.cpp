@@ -1,6 +1,7 @@
 #include "pipeline/scene_exports.h"
 
 #include <cmath>
+#include <cstdio>
 #include <limits>
 
 #include "io/atomic_file.h"
@@ -37,6 +38,25 @@ io::PointCloud every_nth(const io::PointCloud& c, size_t max_points) {
   return out;
 }
 
+// tracks.csv: one row per (query, frame), positions in the model's pixels and in the frame's
+// original pixels (x_orig = (x_model - offset) / scale, the transform every export shares).
+std::string tracks_csv(const model::VggtOutputs& out, const std::vector<FrameGeometry>& frames) {
+  std::string csv = "query,frame,name,x_model,y_model,x,y,visibility,confidence\n";
+  char line[512];
+  for (int64_t n = 0; n < out.N; ++n)
+    for (int64_t s = 0; s < out.S; ++s) {
+      const int64_t i = s * out.N + n;
+      const auto& t = frames[size_t(s)].transform;
+      const double xm = out.track[size_t(2 * i)], ym = out.track[size_t(2 * i + 1)];
+      std::snprintf(line, sizeof line, "%lld,%lld,%s,%.3f,%.3f,%.3f,%.3f,%.5f,%.5f\n", (long long)n,
+                    (long long)frames[size_t(s)].index, frames[size_t(s)].export_name.c_str(), xm, ym,
+                    (xm - t.offset_x) / t.scale_x, (ym - t.offset_y) / t.scale_y, double(out.vis[size_t(i)]),
+                    double(out.conf[size_t(i)]));
+      csv += line;
+    }
+  return csv;
+}
+
 }  // namespace
 
 ExportSummary write_scene(const fs::path& folder, const model::VggtOutputs& out, const io::ImageBatch& batch,
@@ -58,6 +78,10 @@ ExportSummary write_scene(const fs::path& folder, const model::VggtOutputs& out,
   for (const char* f : {"colmap/cameras.txt", "colmap/images.txt", "colmap/points3D.txt"}) sum.files.push_back(f);
   io::write_tum_trajectory(folder / "trajectory.tum", traj, false);
   sum.files.push_back("trajectory.tum");
+  if (out.N > 0 && out.track.size() == size_t(out.S * out.N * 2)) {
+    io::write_file_atomic(folder / "tracks.csv", tracks_csv(out, frames), false);
+    sum.files.push_back("tracks.csv");
+  }
 
   sum.frames = nlohmann::json::array();
   const bool has_depth = out.depth.size() == size_t(out.S * out.H * out.W);

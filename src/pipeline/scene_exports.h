@@ -3,6 +3,8 @@
 //   points.ply          coloured (the model's input pixels), confidence-filtered cloud
 //   colmap/             cameras.txt, images.txt, points3D.txt (PINHOLE per frame, original pixels)
 //   trajectory.tum      camera-to-world poses of the chosen frames (evo, TUM tools)
+//   tracks.csv          track head (when run): each query's position, visibility and
+//                       confidence in every frame, in model and original pixels
 //   depth/<frame>.png   16-bit, millimetres (0 = none; padding is none)
 //   depth/<frame>.pfm   float32 metres (padding is NaN)
 // Depth maps are at the model's resolution; report.json gives each frame's transform

@@ -18,11 +18,12 @@ OpenedCheckpoint open_checkpoint(const std::filesystem::path& weights, const std
 }
 
 model::VggtOutputs run_vggt(model::Weights& weights, const model::VggtConfig& cfg, const model::HeadSet& heads,
-                            const io::ImageBatch& batch, const model::Progress& progress) {
+                            const io::ImageBatch& batch, const model::Progress& progress,
+                            const model::QueryPoints* queries) {
   Tensor images = Tensor::from_host(weights.ctx(), {batch.S, 3, batch.H, batch.W}, batch.images.data(), "images");
   model::Vggt vggt(weights, cfg, heads);
   Recorder rec(weights.ctx());
-  return vggt.forward(rec, images, nullptr, progress);
+  return vggt.forward(rec, images, nullptr, progress, queries);
 }
 
 }  // namespace vge::pipeline

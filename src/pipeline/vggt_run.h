@@ -25,7 +25,9 @@ OpenedCheckpoint open_checkpoint(const std::filesystem::path& weights, const std
                                  const model::HeadSet& heads);
 
 // The batch uploaded and VGGT's forward pass with `heads`, on the weights' device.
+// queries: the track head's query points (required when heads.track).
 model::VggtOutputs run_vggt(model::Weights& weights, const model::VggtConfig& cfg, const model::HeadSet& heads,
-                            const io::ImageBatch& batch, const model::Progress& progress = {});
+                            const io::ImageBatch& batch, const model::Progress& progress = {},
+                            const model::QueryPoints* queries = nullptr);
 
 }  // namespace vge::pipeline

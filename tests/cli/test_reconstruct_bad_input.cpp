@@ -165,7 +165,8 @@ TEST(ReconstructBadInput, OptionsThatCannotWork) {
   reconstruct_expecting(o, {"--target-size 50", "multiple of 14"});
   o = tiny_options(kFrames, tmp / "out");
   o.heads = model::parse_heads("camera,depth,point,track");
-  reconstruct_expecting(o, {"track head is not implemented"});
+  o.track_points = 0;
+  reconstruct_expecting(o, {"--track-points 0", "at least 1"});
   o = tiny_options(kFrames, tmp / "out");
   o.heads = model::parse_heads("depth,point");
   reconstruct_expecting(o, {"camera head"});

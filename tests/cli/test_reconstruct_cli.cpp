@@ -80,7 +80,7 @@ TEST(ReconstructCli, HelpNamesTheDefaultHeads) {
   ScratchDir tmp;
   const auto r = run_cli(tmp, "reconstruct --help");
   EXPECT_EQ(r.rc, 0);
-  EXPECT_NE(r.out.find("camera,depth,point (the default; the track head is not implemented yet)"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("camera,depth,point (the default), track (adds tracks.csv)"), std::string::npos) << r.out;
 }
 
 TEST(DemoCli, WithoutWeightsSelectsScoresAndSaysWhereOutputsAre) {

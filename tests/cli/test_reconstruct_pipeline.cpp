@@ -3,6 +3,7 @@
 // readers and agrees with report.json, and that two runs give identical files).
 #include <cmath>
 #include <map>
+#include <sstream>
 #include <nlohmann/json.hpp>
 #include <opencv2/videoio.hpp>
 
@@ -101,6 +102,39 @@ TEST(ReconstructPipeline, TinyModelWritesEveryExportAndTheyParseBack) {
   const auto sel = read_json(out / "selection.json");
   EXPECT_EQ(sel["strategy"], "kcenter");
   EXPECT_EQ(sel["frames"].size(), 3u);
+}
+
+TEST(ReconstructPipeline, TrackHeadWritesTracksOfAGridInTheFirstFrame) {
+  ScratchDir tmp;
+  auto o = tiny_options(kFrames, tmp / "out");
+  o.heads = model::parse_heads("camera,depth,point,track");
+  o.track_points = 12;
+  pipeline::reconstruct(o, {}, &context());
+  const auto rep = read_json(tmp / "out" / "report.json");
+  EXPECT_NE(rep["files"].dump().find("tracks.csv"), std::string::npos);
+  std::istringstream csv(slurp(tmp / "out" / "tracks.csv"));
+  std::string line;
+  std::getline(csv, line);
+  EXPECT_EQ(line, "query,frame,name,x_model,y_model,x,y,visibility,confidence");
+  int rows = 0;
+  std::map<int, int> per_query;
+  while (std::getline(csv, line)) {
+    ++rows;
+    int q = 0;
+    long long frame = 0;
+    char name[256];
+    double xm, ym, x, y, vis, conf;
+    ASSERT_EQ(std::sscanf(line.c_str(), "%d,%lld,%255[^,],%lf,%lf,%lf,%lf,%lf,%lf", &q, &frame, name, &xm, &ym, &x, &y,
+                          &vis, &conf), 9) << line;
+    ++per_query[q];
+    EXPECT_TRUE(vis >= 0 && vis <= 1 && conf >= 0 && conf <= 1) << line;
+    if (per_query[q] == 1) {  // the first frame: the track head returns the query itself, inside the image
+      EXPECT_TRUE(xm > 0 && xm < 56 && ym > 0 && ym < 42) << line;
+      EXPECT_NEAR(x, xm * 160.0 / 56.0, 0.6) << "original pixels: 160x120 scaled to 56 wide";
+    }
+  }
+  EXPECT_EQ(rows, 12 * 3);
+  EXPECT_EQ(per_query.size(), 12u);
 }
 
 TEST(ReconstructPipeline, TwoRunsGiveIdenticalOutputs) {
