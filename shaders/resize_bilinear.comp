@@ -4,10 +4,12 @@
 // Reproduces: F.interpolate(x, size, mode="bilinear", align_corners=True) (every resize of
 // the DPT heads, via custom_interpolate), on NHWC data.
 //
-// Bindings:   0 x [F, IH, IW, C] fp32 texels (R32F)   1 y: elements [first, first + count) of [F, OH, OW, C]
+// Bindings:   0 x [F, IH, IW, C] fp32 texels (R32F)   1 y: pixels [first, first + count) of [F, OH, OW, C]
 // Push:       ResizePush { uint F; uint IH; uint IW; uint OH; uint OW; uint C; float sy; float sx; uint first; uint count; }
 // Spec:       0 local_size_x
-// Dispatch:   x = ceil(count / local_size_x), grid-stride loop (the op splits y into bindable chunks).
+// Dispatch:   x = ceil(count / local_size_x), grid-stride loop over output pixels, each invocation
+//             writing the pixel's C channels (the op splits y into bindable chunks of whole pixels).
+// Why per pixel: lavapipe has no vector integer division; a per-element unravel cost ~0.25 GB/s.
 layout(local_size_x_id = 0) in;
 
 layout(binding = 0) uniform samplerBuffer X;
@@ -23,18 +25,22 @@ void main() {
   const uint step = gl_NumWorkGroups.x * gl_WorkGroupSize.x;
   for (uint j = gl_GlobalInvocationID.x; j < pc.count; j += step) {
     const uint i = pc.first + j;
-    const uint c = i % pc.C;
-    const uint ox = (i / pc.C) % pc.OW;
-    const uint oy = (i / (pc.C * pc.OW)) % pc.OH;
-    const uint f = i / (pc.C * pc.OW * pc.OH);
+    const uint ox = i % pc.OW;
+    const uint oy = (i / pc.OW) % pc.OH;
+    const uint f = i / (pc.OW * pc.OH);
     const float fy = pc.sy * float(oy), fx = pc.sx * float(ox);
     const uint y0 = min(uint(fy), pc.IH - 1u), x0 = min(uint(fx), pc.IW - 1u);
     const uint y1 = min(y0 + 1u, pc.IH - 1u), x1 = min(x0 + 1u, pc.IW - 1u);
     const float ly = fy - float(y0), lx = fx - float(x0);
     const uint base = f * pc.IH * pc.IW;
-    const float v00 = texelFetch(X, int((base + y0 * pc.IW + x0) * pc.C + c)).x, v01 = texelFetch(X, int((base + y0 * pc.IW + x1) * pc.C + c)).x;
-    const float v10 = texelFetch(X, int((base + y1 * pc.IW + x0) * pc.C + c)).x, v11 = texelFetch(X, int((base + y1 * pc.IW + x1) * pc.C + c)).x;
-    // torch: h0lambda * (w0lambda * v00 + w1lambda * v01) + h1lambda * (w0lambda * v10 + w1lambda * v11)
-    y[j] = (1.0 - ly) * ((1.0 - lx) * v00 + lx * v01) + ly * ((1.0 - lx) * v10 + lx * v11);
+    const int p00 = int((base + y0 * pc.IW + x0) * pc.C), p01 = int((base + y0 * pc.IW + x1) * pc.C);
+    const int p10 = int((base + y1 * pc.IW + x0) * pc.C), p11 = int((base + y1 * pc.IW + x1) * pc.C);
+    const uint out0 = j * pc.C;
+    for (uint c = 0u; c < pc.C; ++c) {
+      const float v00 = texelFetch(X, p00 + int(c)).x, v01 = texelFetch(X, p01 + int(c)).x;
+      const float v10 = texelFetch(X, p10 + int(c)).x, v11 = texelFetch(X, p11 + int(c)).x;
+      // torch: h0lambda * (w0lambda * v00 + w1lambda * v01) + h1lambda * (w0lambda * v10 + w1lambda * v11)
+      y[out0 + c] = (1.0 - ly) * ((1.0 - lx) * v00 + lx * v01) + ly * ((1.0 - lx) * v10 + lx * v11);
+    }
   }
 }

@@ -127,17 +127,18 @@ void resize_bilinear(Recorder& rec, const TensorView& x, const TensorView& y) {
   const float sy = OH > 1 ? float(IH - 1) / float(OH - 1) : 0.f, sx = OW > 1 ? float(IW - 1) / float(OW - 1) : 0.f;
   const Kernel& k = ctx.kernel({"resize_bilinear", {BindingKind::UniformTexel, BindingKind::Storage}, sizeof(ResizePush), {kLocal}});
   require(uint64_t(y.numel()) < (1ull << 32), "resize_bilinear", "output beyond 32-bit indexing");
-  // The output is written in chunks that fit a storage binding (a 518² frame with 128
-  // channels is already 137 MB); 64-element multiples keep chunk offsets aligned.
-  const uint64_t max_elems = ctx.caps().max_storage_buffer_range / 4 / 64 * 64;
-  const uint64_t total = uint64_t(y.numel());
-  for (uint64_t first = 0; first < total; first += max_elems) {
-    const uint64_t n = std::min(max_elems, total - first);
+  // The output is written in chunks of whole pixels that fit a storage binding (a 518² frame
+  // with 128 channels is already 137 MB); 64-pixel multiples keep chunk offsets aligned.
+  const uint64_t max_pixels = ctx.caps().max_storage_buffer_range / 4 / uint64_t(C) / 64 * 64;
+  require(max_pixels > 0, "resize_bilinear", "64 pixels of " + std::to_string(C) + " channels exceed one storage binding");
+  const uint64_t total = uint64_t(F * OH * OW);
+  for (uint64_t first = 0; first < total; first += max_pixels) {
+    const uint64_t n = std::min(max_pixels, total - first);
     ResizePush p{uint32_t(F), uint32_t(IH), uint32_t(IW), uint32_t(OH), uint32_t(OW), uint32_t(C), sy, sx,
                  uint32_t(first), uint32_t(n)};
-    rec.dispatch(k, {Binding(x.span, VK_FORMAT_R32_SFLOAT), y.span.sub(first * 4, n * 4)}, p,
+    rec.dispatch(k, {Binding(x.span, VK_FORMAT_R32_SFLOAT), y.span.sub(first * C * 4, n * C * 4)}, p,
                  {grid_groups(ctx, n, kLocal)},
-                 {"resize_bilinear", shape_string(x.shape) + "->" + shape_string(y.shape), 10.0 * n, 20.0 * n});
+                 {"resize_bilinear", shape_string(x.shape) + "->" + shape_string(y.shape), 10.0 * n * C, 20.0 * n * C});
   }
 }
 

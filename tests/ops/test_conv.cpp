@@ -125,5 +125,23 @@ TEST(ResizeBilinear, AlignCornersUpAndDown) {
   }
 }
 
+TEST(ResizeBilinear, OutputBeyondOneBindingGoesInChunksOfWholePixels) {
+  // A DPT full-resolution feature map is larger than one storage binding: the op writes it
+  // in chunks of whole pixels (C = 17 does not divide the 64-element alignment).
+  Context& ctx = context();
+  const uint64_t range = ctx.caps().max_storage_buffer_range;
+  if (range >= (1ull << 30)) GTEST_SKIP() << "device allows bindings of " << range << " bytes";
+  const int64_t F = 1, C = 17, IH = 9, IW = 13;
+  const int64_t OW = 1400, OH = int64_t(range / 4) / (OW * C) + 3;
+  auto x = random_floats(F * C * IH * IW, test_seed());
+  auto xh = ref::nchw_to_nhwc(x, F, C, IH, IW);
+  Tensor tx = Tensor::from_host(ctx, {F, IH, IW, C}, xh.data(), "x"), ty(ctx, {F, OH, OW, C}, DType::F32, "y");
+  Recorder rec(ctx);
+  ops::resize_bilinear(rec, tx, ty);
+  rec.run();
+  auto want = ref::resize_bilinear_nchw(x, F, C, IH, IW, OH, OW);
+  expect_close(ref::nhwc_to_nchw(ty.to_host(ctx), F, OH, OW, C), want, 5e-6, 1e-12, "chunks");
+}
+
 }  // namespace
 }  // namespace vge::test
