@@ -13,24 +13,13 @@
 #include "io/safetensors.h"
 #include "model/config.h"
 #include "model/vggt.h"
+#include "model/tiny_a_fixture.h"
 #include "support/gpu_fixture.h"
 
 namespace vge::test {
 namespace {
 
-const std::string kDir = std::string(VGE_TEST_DATA_DIR) + "/golden/tiny-a/";
-
-struct Fixture {
-  model::VggtConfig cfg = model::load_config(kDir + "config.json");
-  std::shared_ptr<io::SafetensorsFile> weights = std::make_shared<io::SafetensorsFile>(kDir + "weights.safetensors");
-  io::SafetensorsFile inputs{kDir + "inputs.safetensors"};
-  io::SafetensorsFile outputs{kDir + "outputs.safetensors"};
-};
-
-Fixture& fixture() {
-  static Fixture f;
-  return f;
-}
+TinyAFiles& fixture() { return tiny_a(); }
 
 // The fixture's fp32-vs-fp64 relative noise floor per tensor (README table).
 double noise_floor(const std::string& name) {
@@ -75,31 +64,25 @@ std::vector<float> frame_rows(const std::vector<float>& x, int64_t F, int64_t T,
 class TinyA : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {
-    Context& ctx = context();
-    auto& fx = fixture();
-    weights_ = std::make_unique<model::Weights>(ctx, fx.weights);
-    auto img = fx.inputs.to_f32("images");
-    images_ = std::make_unique<Tensor>(Tensor::from_host(ctx, fx.inputs.info("images").shape, img.data(), "images"));
-    capture_ = std::make_unique<model::Capture>(ctx);
     model::HeadSet heads = model::HeadSet::all();
     heads.track = false;
-    model::Vggt vggt(*weights_, fx.cfg, heads);
-    Recorder rec(ctx);
-    out_ = vggt.forward(rec, *images_, capture_.get());
+    run_ = TinyARun::forward(heads);
+    weights_ = run_->weights.get();
+    images_ = run_->images.get();
+    capture_ = run_->capture.get();
+    out_ = run_->out;
   }
-  static void TearDownTestSuite() {
-    capture_.reset();
-    images_.reset();
-    weights_.reset();
-  }
-  static std::unique_ptr<model::Weights> weights_;
-  static std::unique_ptr<Tensor> images_;
-  static std::unique_ptr<model::Capture> capture_;
+  static void TearDownTestSuite() { run_.reset(); }
+  static std::unique_ptr<TinyARun> run_;
+  static model::Weights* weights_;
+  static Tensor* images_;
+  static model::Capture* capture_;
   static model::VggtOutputs out_;
 };
-std::unique_ptr<model::Weights> TinyA::weights_;
-std::unique_ptr<Tensor> TinyA::images_;
-std::unique_ptr<model::Capture> TinyA::capture_;
+std::unique_ptr<TinyARun> TinyA::run_;
+model::Weights* TinyA::weights_;
+Tensor* TinyA::images_;
+model::Capture* TinyA::capture_;
 model::VggtOutputs TinyA::out_;
 
 TEST_F(TinyA, DinoPatchEmbedAndPosEmbed) {

@@ -13,26 +13,13 @@
 #include <string>
 
 #include "io/safetensors.h"
+#include "model/tiny_a_fixture.h"
 
 namespace vge::test {
 namespace {
 
-const std::string kDir = std::string(VGE_TEST_DATA_DIR) + "/golden/tiny-a/";
+const std::string& kDir = kTinyA;
 
-struct CliResult {
-  int code;
-  std::string output;
-};
-
-CliResult run_cli(const std::string& args) {
-  const std::string cmd = std::string(VGE_EDGE_BINARY) + " " + args + " 2>&1";
-  FILE* p = popen(cmd.c_str(), "r");
-  std::string out;
-  char buf[4096];
-  while (size_t n = fread(buf, 1, sizeof buf, p)) out.append(buf, n);
-  const int status = pclose(p);
-  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, out};
-}
 
 std::filesystem::path temp(const std::string& what) {
   return std::filesystem::temp_directory_path() / ("vge_track_" + what + "_" + std::to_string(::getpid()));

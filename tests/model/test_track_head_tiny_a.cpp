@@ -11,24 +11,13 @@
 #include "io/safetensors.h"
 #include "model/config.h"
 #include "model/vggt.h"
+#include "model/tiny_a_fixture.h"
 #include "support/gpu_fixture.h"
 
 namespace vge::test {
 namespace {
 
-const std::string kDir = std::string(VGE_TEST_DATA_DIR) + "/golden/tiny-a/";
-
-struct Fixture {
-  model::VggtConfig cfg = model::load_config(kDir + "config.json");
-  std::shared_ptr<io::SafetensorsFile> weights = std::make_shared<io::SafetensorsFile>(kDir + "weights.safetensors");
-  io::SafetensorsFile inputs{kDir + "inputs.safetensors"};
-  io::SafetensorsFile outputs{kDir + "outputs.safetensors"};
-};
-
-Fixture& fixture() {
-  static Fixture f;
-  return f;
-}
+TinyAFiles& fixture() { return tiny_a(); }
 
 struct Errors {
   double max_abs = 0, max_ref = 0;
@@ -64,39 +53,26 @@ void expect_rel(const std::vector<float>& got, const std::vector<float>& want, d
   std::printf("[fixture] %-36s rel err %.3e (max abs %.3e, tol %.1e)\n", name.c_str(), rel, e.max_abs, tol);
 }
 
-model::QueryPoints fixture_queries() {
-  auto& fx = fixture();
-  return {fx.inputs.info("query_points").shape, fx.inputs.to_f32("query_points")};
-}
-
 class TinyATrack : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {
-    Context& ctx = context();
-    auto& fx = fixture();
-    weights_ = std::make_unique<model::Weights>(ctx, fx.weights);
-    auto img = fx.inputs.to_f32("images");
-    images_ = std::make_unique<Tensor>(Tensor::from_host(ctx, fx.inputs.info("images").shape, img.data(), "images"));
-    capture_ = std::make_unique<model::Capture>(ctx);
-    const model::HeadSet heads{false, false, false, true};
-    model::Vggt vggt(*weights_, fx.cfg, heads);
-    Recorder rec(ctx);
-    const model::QueryPoints q = fixture_queries();
-    out_ = vggt.forward(rec, *images_, capture_.get(), {}, &q);
+    run_ = TinyARun::forward({false, false, false, true});
+    weights_ = run_->weights.get();
+    images_ = run_->images.get();
+    capture_ = run_->capture.get();
+    out_ = run_->out;
   }
-  static void TearDownTestSuite() {
-    capture_.reset();
-    images_.reset();
-    weights_.reset();
-  }
-  static std::unique_ptr<model::Weights> weights_;
-  static std::unique_ptr<Tensor> images_;
-  static std::unique_ptr<model::Capture> capture_;
+  static void TearDownTestSuite() { run_.reset(); }
+  static std::unique_ptr<TinyARun> run_;
+  static model::Weights* weights_;
+  static Tensor* images_;
+  static model::Capture* capture_;
   static model::VggtOutputs out_;
 };
-std::unique_ptr<model::Weights> TinyATrack::weights_;
-std::unique_ptr<Tensor> TinyATrack::images_;
-std::unique_ptr<model::Capture> TinyATrack::capture_;
+std::unique_ptr<TinyARun> TinyATrack::run_;
+model::Weights* TinyATrack::weights_;
+Tensor* TinyATrack::images_;
+model::Capture* TinyATrack::capture_;
 model::VggtOutputs TinyATrack::out_;
 
 TEST_F(TinyATrack, FeatureMaps) {
