@@ -61,29 +61,14 @@ std::vector<float> frame_rows(const std::vector<float>& x, int64_t F, int64_t T,
   return out;
 }
 
-class TinyA : public ::testing::Test {
- protected:
-  static void SetUpTestSuite() {
-    model::HeadSet heads = model::HeadSet::all();
-    heads.track = false;
-    run_ = TinyARun::forward(heads);
-    weights_ = run_->weights.get();
-    images_ = run_->images.get();
-    capture_ = run_->capture.get();
-    out_ = run_->out;
+class TinyA : public TinyASuite<TinyA> {
+ public:
+  static model::HeadSet heads() {
+    model::HeadSet h = model::HeadSet::all();
+    h.track = false;
+    return h;
   }
-  static void TearDownTestSuite() { run_.reset(); }
-  static std::unique_ptr<TinyARun> run_;
-  static model::Weights* weights_;
-  static Tensor* images_;
-  static model::Capture* capture_;
-  static model::VggtOutputs out_;
 };
-std::unique_ptr<TinyARun> TinyA::run_;
-model::Weights* TinyA::weights_;
-Tensor* TinyA::images_;
-model::Capture* TinyA::capture_;
-model::VggtOutputs TinyA::out_;
 
 TEST_F(TinyA, DinoPatchEmbedAndPosEmbed) {
   expect_matches_fixture(capture_->host("inter.dino.patch_embed_conv_tokens"), "inter.dino.patch_embed_conv_tokens");

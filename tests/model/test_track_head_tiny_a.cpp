@@ -53,27 +53,10 @@ void expect_rel(const std::vector<float>& got, const std::vector<float>& want, d
   std::printf("[fixture] %-36s rel err %.3e (max abs %.3e, tol %.1e)\n", name.c_str(), rel, e.max_abs, tol);
 }
 
-class TinyATrack : public ::testing::Test {
- protected:
-  static void SetUpTestSuite() {
-    run_ = TinyARun::forward({false, false, false, true});
-    weights_ = run_->weights.get();
-    images_ = run_->images.get();
-    capture_ = run_->capture.get();
-    out_ = run_->out;
-  }
-  static void TearDownTestSuite() { run_.reset(); }
-  static std::unique_ptr<TinyARun> run_;
-  static model::Weights* weights_;
-  static Tensor* images_;
-  static model::Capture* capture_;
-  static model::VggtOutputs out_;
+class TinyATrack : public TinyASuite<TinyATrack> {
+ public:
+  static model::HeadSet heads() { return {false, false, false, true}; }
 };
-std::unique_ptr<TinyARun> TinyATrack::run_;
-model::Weights* TinyATrack::weights_;
-Tensor* TinyATrack::images_;
-model::Capture* TinyATrack::capture_;
-model::VggtOutputs TinyATrack::out_;
 
 TEST_F(TinyATrack, FeatureMaps) {
   // NHWC [S, H/2, W/2, C] → the fixture's [B, S, C, H/2, W/2].

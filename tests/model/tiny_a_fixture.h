@@ -56,6 +56,26 @@ struct TinyARun {
   }
 };
 
+// A test suite over one TinyARun, run once for all its tests. Suite::heads() picks the heads;
+// each suite (CRTP) gets its own run and its own static members.
+template <class Suite>
+class TinyASuite : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    run_ = TinyARun::forward(Suite::heads());
+    weights_ = run_->weights.get();
+    images_ = run_->images.get();
+    capture_ = run_->capture.get();
+    out_ = run_->out;
+  }
+  static void TearDownTestSuite() { run_.reset(); }
+  static inline std::unique_ptr<TinyARun> run_;
+  static inline model::Weights* weights_ = nullptr;
+  static inline Tensor* images_ = nullptr;
+  static inline model::Capture* capture_ = nullptr;
+  static inline model::VggtOutputs out_;
+};
+
 #ifdef VGE_EDGE_BINARY
 // The built vggt-edge with `args`: exit code and stdout + stderr.
 struct CliResult {

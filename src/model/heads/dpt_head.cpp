@@ -198,7 +198,7 @@ DptOutputs DptHead::forward(Recorder& rec, const AggregatorOutput& agg, int64_t 
   // peaks near 250 MB. Frame 0 runs alone and measures that; the other chunks are sized to what
   // the device budget has left. Frames are independent, so the result does not depend on it.
   // (With a capture — tests, debugging — the official chunks are kept: captures are keyed by chunk.)
-  int64_t measure_frames = !capture && chunk > 1 && S > 1 ? 1 : 0;
+  bool measure_frames = !capture && chunk > 1 && S > 1;
   for (int64_t f0 = 0; f0 < S;) {
     const int64_t n = measure_frames ? 1 : std::min(chunk, S - f0);
     Allocator& alloc = ctx.allocator();
@@ -212,7 +212,7 @@ DptOutputs DptHead::forward(Recorder& rec, const AggregatorOutput& agg, int64_t 
       const uint64_t per_frame = std::max<uint64_t>(1, m.window_peak - before);
       const uint64_t left = m.budget > m.in_use ? m.budget - m.in_use : 0;
       chunk = std::clamp<int64_t>(int64_t(double(left) * 0.75 / double(per_frame)), 1, chunk);
-      measure_frames = 0;
+      measure_frames = false;
     }
     const auto v = raw.to_host(ctx);  // NHWC [n, H', W', channels]
     const int64_t C = raw.shape()[3], pixels = n * raw.shape()[1] * raw.shape()[2];
