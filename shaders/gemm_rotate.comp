@@ -24,18 +24,29 @@
 //   WFMT_F32  RGBA32F,  4 fp32                          Ŵ = w
 //   WFMT_F16  RGBA32UI, 8 fp16 (2 per uint, low first)  Ŵ = w
 //   WFMT_I8   RGBA32UI, 16 int8 (4 per uint, low first) Ŵ = q·s[n] + μ[n]: s, μ in the epilogue
-//                                                       (Σk x·Ŵ = s·Σk x·q + μ·Σk x)
+//                                                       (Σk x·Ŵ = s·Σk x·q + μ·Σk x, Σk x from binding 8)
 //   WFMT_I4   RGBA32UI, 32 int4 (8 per uint, low first, two's complement -8..7), groups of G
 //             (a multiple of 32) along K: Ŵ = q·s[n,g] + o[n,g], (s, o) = one half2 per group
 //
-// Bindings:   0 X texels RGBA32F [M*K/4] (K % 4 == 0)   1 W texels [N * w_words/4]
+// Activations (X, R, Y), fp32 accumulation whatever their storage:
+//   X         an fp32 tensor as an RGBA32F view, an fp16 one as RGBA16F: the sampler converts,
+//             so this shader reads vec4 either way (no variant)
+//   YFMT_F16  R and Y fp16 storage (float16_t, GL_EXT_shader_16bit_storage: needs
+//             storageBuffer16BitAccess); R is read as fp32, the epilogue runs in fp32 and Y is
+//             rounded once at the store. Without it R and Y are fp32.
+// Bindings:   0 X texels RGBA32F | RGBA16F [M*K/4] (K % 4 == 0)   1 W texels [N * w_words/4]
 //             2 I4: group params R32UI [N * groups] = packHalf2x16(s, o); otherwise unused
 //             3 bias [N]  4 per-channel s[0..N) | μ[0..N) (I8)  5 γ [N]  6 R [M, ldr]  7 Y [M, ldy]
-//             (3..7 fp32 storage; unused ones may be bound to any buffer)
+//             8 I8 with μ: Σk X per row [M] (row_sum.comp, recorded just before); otherwise unused
+//             (3..5 fp32 storage, 6..7 fp32 or with YFMT_F16 fp16 storage; unused ones may be
+//             bound to any buffer)
 // Push:       GemmPush (src/ops/gemm.h): M, N, K, ldy, ldr, w_words, groups, group_size, flags
 // Spec:       0 local_size_x = S (the subgroup size), 1 TM, 2 TN, 3 ACT (0 none, 1 GELU erf, 2 ReLU)
 // Dispatch:   x = ceil(M / TM), y = ceil(N / (TN·S)).
 #extension GL_GOOGLE_include_directive : require
+#ifdef YFMT_F16
+#extension GL_EXT_shader_16bit_storage : require
+#endif
 #extension GL_KHR_shader_subgroup_basic : require
 #include "common/activations.glsl"
 
@@ -73,8 +84,14 @@ layout(binding = 2) uniform usamplerBuffer Gt;
 layout(std430, binding = 3) readonly buffer Bias { float bias[]; };
 layout(std430, binding = 4) readonly buffer Chan { float chan[]; };
 layout(std430, binding = 5) readonly buffer Gamma { float gamma[]; };
-layout(std430, binding = 6) readonly buffer Res { float res[]; };
-layout(std430, binding = 7) buffer Y { float y[]; };
+#ifdef YFMT_F16
+#define YTYPE float16_t
+#else
+#define YTYPE float
+#endif
+layout(std430, binding = 6) readonly buffer Res { YTYPE res[]; };
+layout(std430, binding = 7) buffer Y { YTYPE y[]; };
+layout(std430, binding = 8) readonly buffer RowSums { float row_sums[]; };
 
 layout(push_constant) uniform Push {
   uint M;
@@ -113,9 +130,6 @@ const uint KQ = KC / 4u;  // X texels (vec4) per chunk
 #endif
 
 float acc[TM][TN];
-#ifdef WFMT_I8
-vec4 xsum[TM];  // Σk X per row (the μ term), each lane over all of K
-#endif
 WRAW wv[TN];
 #ifdef WFMT_I4
 vec2 gs[TN];
@@ -155,9 +169,6 @@ void step(uint c0, uint s, const bool tail) {
       const uint t = c * KQ + q;
       xv[q] = texelFetch(Xt, int(xrow[r] + (tail ? min(t, x_texels - 1u) : t)));
       if (tail && t >= x_texels) xv[q] = vec4(0.0);
-#ifdef WFMT_I8
-      xsum[r] += xv[q];
-#endif
     }
     for (uint j = 0; j < TN; ++j) {
       float a = acc[r][j];
@@ -179,9 +190,6 @@ void main() {
   x_texels = pc.K / 4u;
   for (uint r = 0; r < TM; ++r) {
     xrow[r] = min(m0 + r, pc.M - 1u) * x_texels;
-#ifdef WFMT_I8
-    xsum[r] = vec4(0.0);
-#endif
     for (uint j = 0; j < TN; ++j) acc[r][j] = 0.0;
   }
   for (uint j = 0; j < TN; ++j) {
@@ -217,16 +225,13 @@ void main() {
 
   for (uint r = 0; r < TM; ++r) {
     const uint m = m0 + r;
-#ifdef WFMT_I8
-    const float rowsum = dot(xsum[r], vec4(1.0));
-#endif
     for (uint j = 0; j < TN; ++j) {
       const uint n = n0 + j * S + lane;
       if (m >= pc.M || n >= pc.N) continue;
       float v = acc[r][j];
 #ifdef WFMT_I8
       v *= chan[n];
-      if ((pc.flags & GEMM_HAS_MEAN) != 0u) v = fma(chan[pc.N + n], rowsum, v);
+      if ((pc.flags & GEMM_HAS_MEAN) != 0u) v = fma(chan[pc.N + n], row_sums[m], v);
 #endif
       gemm_store(m, n, v);
     }

@@ -15,12 +15,17 @@
 //   WFMT_I8   R32UI view, 4 int8 per word: Ŵ = q·s[n] + μ[n]
 //   WFMT_I4   R32UI view, 8 int4 per word: Ŵ = q·s[n,g] + o[n,g], (s, o) = half2 per group (binding 2)
 //
-// Bindings:   as gemm_rotate.comp: 0 X texels R32F, 1 W texels (above), 2 I4 group params R32UI,
-//             3 bias, 4 per-channel s | μ, 5 γ, 6 R, 7 Y (fp32 storage)
+// Activations as gemm_rotate.comp: X fp32 (R32F view) or fp16 (R16F view, converted by the
+// sampler); R and Y fp32 storage, or fp16 with YFMT_F16 (rounded once at the store).
+// Bindings:   as gemm_rotate.comp: 0 X texels R32F | R16F, 1 W texels (above), 2 I4 group params
+//             R32UI, 3 bias, 4 per-channel s | μ, 5 γ (fp32 storage), 6 R, 7 Y (fp32 | fp16 storage)
 // Push:       GemmPush (src/ops/gemm.h)
 // Spec:       0 WG (local size x = y), 1 TM, 2 TN, 3 ACT, 4 BK
 // Dispatch:   x = ceil(N / (WG·TN)), y = ceil(M / (WG·TM)).
 #extension GL_GOOGLE_include_directive : require
+#ifdef YFMT_F16
+#extension GL_EXT_shader_16bit_storage : require
+#endif
 #include "common/activations.glsl"
 
 layout(local_size_x_id = 0, local_size_y_id = 0) in;
@@ -40,8 +45,13 @@ layout(binding = 2) uniform usamplerBuffer Gt;
 layout(std430, binding = 3) readonly buffer Bias { float bias[]; };
 layout(std430, binding = 4) readonly buffer Chan { float chan[]; };
 layout(std430, binding = 5) readonly buffer Gamma { float gamma[]; };
-layout(std430, binding = 6) readonly buffer Res { float res[]; };
-layout(std430, binding = 7) buffer Y { float y[]; };
+#ifdef YFMT_F16
+#define YTYPE float16_t
+#else
+#define YTYPE float
+#endif
+layout(std430, binding = 6) readonly buffer Res { YTYPE res[]; };
+layout(std430, binding = 7) buffer Y { YTYPE y[]; };
 
 layout(push_constant) uniform Push {
   uint M;

@@ -1,6 +1,8 @@
 // The fused epilogue of the GEMM shaders (gemm_rotate.comp, gemm_tiled.comp), after the fp32
 // sum v = Σk X[m,k]·Ŵ[n,k] of one output:  (+ bias[n]) → GELU | ReLU → (· γ[n]) → (+ R[m, n]) → Y.
-// Expects: ACT (spec constant), pc.flags / pc.ldr / pc.ldy, and the buffers bias, gamma, res, y.
+// Expects: ACT (spec constant), pc.flags / pc.ldr / pc.ldy, and the buffers bias, gamma (fp32),
+// res, y of element type YTYPE (float, or float16_t with YFMT_F16: R widened to fp32, the whole
+// epilogue in fp32, Y rounded once at the store).
 #ifndef VGE_GEMM_EPILOGUE_GLSL
 #define VGE_GEMM_EPILOGUE_GLSL
 
@@ -14,8 +16,8 @@ void gemm_store(uint m, uint n, float v) {
   if (ACT == 1u) v = vge_gelu(v);
   if (ACT == 2u) v = max(v, 0.0);
   if ((pc.flags & GEMM_HAS_GAMMA) != 0u) v *= gamma[n];
-  if ((pc.flags & GEMM_HAS_RESIDUAL) != 0u) v += res[m * pc.ldr + n];
-  y[m * pc.ldy + n] = v;
+  if ((pc.flags & GEMM_HAS_RESIDUAL) != 0u) v += float(res[m * pc.ldr + n]);
+  y[m * pc.ldy + n] = YTYPE(v);
 }
 
 #endif

@@ -2,7 +2,9 @@
 // the device, and in the same run the fp32 product on all CPU cores with Eigen and OpenBLAS
 // sgemm (the CPU ceiling of LAVAPIPE_NOTES), with the ratios. The kernel is checked against
 // the product with its own (dequantised) weights; the quantisation error against fp32 is
-// reported next to it. Kernel / tile: VGGT_EDGE_GEMM_KERNEL, VGGT_EDGE_GEMM_TILE (ops/gemm.h).
+// reported next to it. `--activations f16`: X, Y and R in fp16 storage (fp32 accumulation); the
+// check then uses the fp16-rounded X and R, the error against fp32 includes their rounding.
+// Kernel / tile: VGGT_EDGE_GEMM_KERNEL, VGGT_EDGE_GEMM_TILE (ops/gemm.h).
 #include <Eigen/Core>
 #include <cblas.h>
 #include <cmath>
@@ -33,6 +35,7 @@ struct GemmArgs {
   bool bias = true;
   bool residual = false;  // fused residual + LayerScale epilogue
   std::string weights = "f32";
+  std::string activations = "f32";  // storage of X, Y and R: f32 or f16
   int64_t group = 64;
   bool int4_offset = true;
   bool plain = false;  // f32: the unprepared [N, K] tensor instead of the device's packed order
@@ -92,6 +95,9 @@ BenchWeight make_weight(Context& ctx, const GemmArgs& a, ops::WeightFormat f, co
 void bench_gemm(const GemmArgs& a) {
   ops::WeightFormat fmt;
   if (!ops::parse_weight_format(a.weights, fmt)) throw Error("--weights " + a.weights + ": expected f32, f16, int8 or int4");
+  if (a.activations != "f32" && a.activations != "f16")
+    throw Error("--activations " + a.activations + ": expected f32 or f16");
+  const DType act = a.activations == "f16" ? DType::F16 : DType::F32;
   const int threads = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
   Eigen::setNbThreads(threads);
   auto xh = random_floats(size_t(a.m * a.k), 1), wh = random_floats(size_t(a.n * a.k), 2),
@@ -100,11 +106,11 @@ void bench_gemm(const GemmArgs& a) {
   Context ctx;
   const BenchWeight w = make_weight(ctx, a, fmt, wh);
   const ops::GemmPlan plan = ops::gemm_plan(ctx, fmt, a.k, a.residual);
-  Tensor x = Tensor::from_host(ctx, {a.m, a.k}, xh.data(), "x");
+  Tensor x = Tensor::from_host(ctx, {a.m, a.k}, xh.data(), "x", act);
   Tensor b = Tensor::from_host(ctx, {a.n}, bh.data(), "b");
   Tensor gamma = Tensor::from_host(ctx, {a.n}, gh.data(), "gamma");
-  Tensor res = Tensor::from_host(ctx, {a.m, a.n}, rh.data(), "residual");
-  Tensor y(ctx, {a.m, a.n}, DType::F32, "y");
+  Tensor res = Tensor::from_host(ctx, {a.m, a.n}, rh.data(), "residual", act);
+  Tensor y(ctx, {a.m, a.n}, act, "y");
   Recorder rec(ctx);
   const TensorView bv = b.view(), gv = gamma.view(), rv = res.view();
   ops::LinearEpilogue epi;
@@ -118,6 +124,9 @@ void bench_gemm(const GemmArgs& a) {
   };
   const DeviceTimes dev = time_on_device(rec, a.repeat, once);
   const double flops = 2.0 * a.m * a.n * a.k;
+  // Bytes one product reads and writes (X, weights, Y, and R with --residual): ops::linear's DispatchInfo.
+  const double bytes = double(dtype_size(act)) * (double(a.m) * a.k + double(a.m) * a.n * (a.residual ? 2 : 1)) +
+                       double(w.view.device_bytes());
   const double t_wall = dev.wall_s, t_gpu = dev.gpu_s;
 
   // Eigen on the CPU, all cores: the fp32 product, same layout (the speed reference).
@@ -146,18 +155,25 @@ void bench_gemm(const GemmArgs& a) {
 
   // Agreement: with the kernel's own weights (a benchmark of a wrong kernel is worthless), and
   // the quantisation error against the fp32 product.
-  Eigen::Map<const RowMajor> Wq(w.effective.data(), a.n, a.k);
-  RowMajor Yq = X * Wq.transpose();
+  // What the device holds: fp16 activations are X and R rounded once.
+  auto stored = [&](std::vector<float> v) {
+    if (act == DType::F16)
+      for (float& f : v) f = f16_to_f32(f32_to_f16(f));
+    return v;
+  };
+  const std::vector<float> xs = stored(xh), rs = stored(rh);
+  Eigen::Map<const RowMajor> Xs(xs.data(), a.m, a.k), Wq(w.effective.data(), a.n, a.k);
+  RowMajor Yq = Xs * Wq.transpose();
   if (a.bias) Yq.rowwise() += B;
-  auto finish = [&](RowMajor& m) {
+  auto finish = [&](RowMajor& m, const std::vector<float>& r) {
     if (!a.residual) return;
     Eigen::Map<const Eigen::RowVectorXf> G(gh.data(), a.n);
-    Eigen::Map<const RowMajor> R(rh.data(), a.m, a.n);
+    Eigen::Map<const RowMajor> R(r.data(), a.m, a.n);
     m = R + (m.array().rowwise() * G.array()).matrix();
   };
   RowMajor Yf = Y;
-  finish(Yq);
-  finish(Yf);
+  finish(Yq, rs);
+  finish(Yf, rh);
   auto yh = y.to_host(ctx);
   double max_err = 0, max_ref = 0, q_se = 0, q_ss = 0;
   for (int64_t i = 0; i < a.m * a.n; ++i) {
@@ -173,6 +189,7 @@ void bench_gemm(const GemmArgs& a) {
       {"op", "gemm"},
       {"m", a.m}, {"n", a.n}, {"k", a.k},
       {"weights", ops::weight_format_name(fmt)},
+      {"activations", a.activations},
       {"group", fmt == ops::WeightFormat::I4 ? a.group : 0},
       {"epilogue", a.residual ? "bias+residual+layerscale" : (a.bias ? "bias" : "none")},
       {"kernel", ops::gemm_kernel_name(plan.kernel)},
@@ -183,6 +200,8 @@ void bench_gemm(const GemmArgs& a) {
       {"repeat", a.repeat},
       {"ms", t_wall * 1e3},
       {"gflops", gflops},
+      {"bytes", bytes},
+      {"gbps", bytes / t_wall * 1e-9},
       {"gpu_ms", t_gpu * 1e3},
       {"gpu_gflops", t_gpu > 0 ? flops / t_gpu * 1e-9 : 0.0},
       {"reference", "eigen"},
@@ -199,12 +218,13 @@ void bench_gemm(const GemmArgs& a) {
     std::cout << out.dump(2) << "\n";
     return;
   }
-  std::printf("gemm %lldx%lldx%lld (Y = X·Wᵀ%s%s) weights %s%s (%s) on %s, kernel %s %s, median of %d\n",
+  std::printf("gemm %lldx%lldx%lld (Y = X·Wᵀ%s%s) weights %s%s (%s), activations %s, on %s, kernel %s %s, median of %d\n",
               (long long)a.m, (long long)a.n, (long long)a.k, a.bias ? " + b" : "",
               a.residual ? ", Y = R + γ⊙Y" : "", ops::weight_format_name(fmt), w.view.packed_lanes ? " packed" : "",
-              format_bytes(w.view.device_bytes()).c_str(), ctx.caps().name.c_str(), ops::gemm_kernel_name(plan.kernel),
+              format_bytes(w.view.device_bytes()).c_str(), a.activations.c_str(), ctx.caps().name.c_str(), ops::gemm_kernel_name(plan.kernel),
               out["tile"].get<std::string>().c_str(), a.repeat);
-  std::printf("  vulkan : %9.2f ms  %7.2f GFLOP/s  (GPU timestamps %.2f ms)\n", t_wall * 1e3, gflops, t_gpu * 1e3);
+  std::printf("  vulkan : %9.2f ms  %7.2f GFLOP/s  %6.2f GB/s  (GPU timestamps %.2f ms)\n", t_wall * 1e3, gflops,
+              bytes / t_wall * 1e-9, t_gpu * 1e3);
   std::printf("  eigen  : %9.2f ms  %7.2f GFLOP/s  (%d threads, fp32)\n", t_ref * 1e3, ref_gflops, threads);
   std::printf("  openblas:%9.2f ms  %7.2f GFLOP/s  (sgemm fp32, no bias)\n", t_blas * 1e3, blas_gflops);
   std::printf("  ratio  : %.3f of Eigen, %.3f of OpenBLAS   max rel err %.2e (vs own weights), rel RMSE %.2e vs fp32\n",
@@ -222,6 +242,8 @@ void add_bench_gemm(CLI::App* bench) {
   gemm->add_option("--k", g->k, "input features")->check(CLI::PositiveNumber);
   gemm->add_option("--repeat", g->repeat, "timed repetitions (median reported)")->check(CLI::PositiveNumber);
   gemm->add_option("--weights", g->weights, "weight format on the device: f32, f16, int8, int4");
+  gemm->add_option("--activations", g->activations, "storage of X, Y and the residual: f32 or f16 (fp32 accumulation)")
+      ->check(CLI::IsMember({"f32", "f16"}));
   gemm->add_option("--group", g->group, "int4: group size along K (32, 64, 128)")->check(CLI::IsMember({32, 64, 128}));
   gemm->add_flag("!--no-offset", g->int4_offset, "int4: symmetric groups (scale only)");
   gemm->add_flag("--plain", g->plain, "f32: use the [N, K] tensor as is, not the device's prepared order");

@@ -77,26 +77,61 @@ GemmPlan gemm_plan(const Context& ctx, WeightFormat format, int64_t K, bool resi
 namespace {
 
 void check_rows_of(const TensorView& t, int64_t M, int64_t N, const char* what) {
-  require_f32(t, "linear", what);
   require(!t.shape.empty() && t.shape.back() == N && leading_rows(t) == M, "linear",
           std::string(what) + " " + shape_string(t.shape) + " must be [" + std::to_string(M) + ", " +
               std::to_string(N) + "]");
 }
 
-std::string shader_name(const GemmPlan& p, WeightFormat f, int64_t K, bool packed) {
+// Activation storage: X fp32 or fp16 (a texel view either way: the sampler converts), Y fp32
+// or fp16 (the _yf16 shader variants), R in Y's dtype (it may be Y itself). Accumulation and the
+// epilogue are fp32 in every case; an fp16 Y is rounded once, at the store.
+void check_activation_dtypes(const Context& ctx, const TensorView& x, const TensorView& y, const TensorView* r) {
+  auto ok = [](DType t) { return t == DType::F32 || t == DType::F16; };
+  require(ok(x.dtype) && ok(y.dtype) && (!r || r->dtype == y.dtype), "linear",
+          std::string("activations x ") + dtype_name(x.dtype) + ", y " + dtype_name(y.dtype) +
+              (r ? std::string(", residual ") + dtype_name(r->dtype) : std::string()) +
+              " are not supported: x and y F32 or F16, the residual in y's dtype");
+  const auto& caps = ctx.caps();
+  require(x.dtype != DType::F16 || caps.texel_f16, "linear",
+          "F16 x needs R16_SFLOAT and R16G16B16A16_SFLOAT uniform texel buffers, which " + caps.name + " lacks");
+  require(y.dtype != DType::F16 || caps.storage_16bit, "linear",
+          "F16 y needs storageBuffer16BitAccess, which " + caps.name + " lacks");
+}
+
+std::string shader_name(const GemmPlan& p, WeightFormat f, int64_t K, bool packed, bool y_f16) {
+  const char* yf = y_f16 ? "_yf16" : "";
   switch (p.kernel) {
-    case GemmKernel::Rotate: return std::string("gemm_rotate_") + weight_format_name(f) + (packed ? "_packed" : "");
-    case GemmKernel::Tiled: return std::string("gemm_tiled_") + weight_format_name(f);
+    case GemmKernel::Rotate:
+      return std::string("gemm_rotate_") + weight_format_name(f) + (packed ? "_packed" : "") + yf;
+    case GemmKernel::Tiled: return std::string("gemm_tiled_") + weight_format_name(f) + yf;
     case GemmKernel::KSplit: return K % 4 == 0 ? "gemm_f32_vec4" : "gemm_f32";
   }
   return "";
+}
+
+// Mirrors the push block of row_sum.comp.
+struct RowSumPush {
+  uint32_t M;
+  uint32_t texels;
+};
+
+// sums[m] = Σk X[m, k] for the M rows of one chunk (X as vec4 texels, K % 4 == 0).
+void record_row_sums(Recorder& rec, const BufferSpan& x, VkFormat xfmt, int64_t M, int64_t K, const BufferSpan& sums,
+                     bool x_f16) {
+  constexpr uint32_t kRows = 8;  // rows per workgroup
+  Context& ctx = rec.ctx();
+  const uint32_t S = subgroup_width(ctx);
+  const Kernel& k = ctx.kernel({"row_sum", {BindingKind::UniformTexel, BindingKind::Storage}, sizeof(RowSumPush), {S, kRows}, S});
+  const RowSumPush p{uint32_t(M), uint32_t(K / 4)};
+  rec.dispatch(k, {Binding(x, xfmt), sums}, p, {ceil_div(M, kRows)},
+               {"row_sum", std::to_string(M) + "x" + std::to_string(K), double(M) * K,
+                double(x_f16 ? 2 : 4) * M * K + 4.0 * M});
 }
 
 }  // namespace
 
 void linear(Recorder& rec, const TensorView& x, const GemmWeight& w, const TensorView* bias, const TensorView& y,
             const LinearEpilogue& epi) {
-  require_f32(x, "linear", "x");
   const int64_t N = w.N, K = w.K;
   require(!x.shape.empty() && x.shape.back() == K, "linear",
           "x " + shape_string(x.shape) + " does not end in K=" + std::to_string(K) + " of weight [" +
@@ -112,6 +147,7 @@ void linear(Recorder& rec, const TensorView& x, const GemmWeight& w, const Tenso
     require(epi.gamma->numel() == N, "linear", "gamma must have " + std::to_string(N) + " elements");
   }
   if (epi.residual) check_rows_of(*epi.residual, M, N, "residual");
+  check_activation_dtypes(rec.ctx(), x, y, epi.residual);
   if (M == 0 || N == 0) return;
   require(K > 0, "linear", "K must be positive");
   require(w.data.size >= uint64_t(N * w.row_words) * 4, "linear", "weight data smaller than its shape");
@@ -120,6 +156,10 @@ void linear(Recorder& rec, const TensorView& x, const GemmWeight& w, const Tenso
   const auto& caps = ctx.caps();
   const GemmPlan plan = gemm_plan(ctx, w.format, K, epi.residual != nullptr);
   const bool f32 = w.format == WeightFormat::F32;
+  const bool x_f16 = x.dtype == DType::F16, y_f16 = y.dtype == DType::F16;
+  require(plan.kernel != GemmKernel::KSplit || (!x_f16 && !y_f16), "linear",
+          std::string("the ksplit kernel takes F32 activations only (x ") + dtype_name(x.dtype) + ", y " +
+              dtype_name(y.dtype) + ")");
   require(w.packed_lanes == 0 || (plan.kernel == GemmKernel::Rotate && plan.lanes == w.packed_lanes), "linear",
           "weight packed for the " + std::to_string(w.packed_lanes) + "-lane rotate kernel, but this call runs " +
               gemm_kernel_name(plan.kernel) + " (upload weights after choosing VGGT_EDGE_GEMM_KERNEL)");
@@ -131,6 +171,10 @@ void linear(Recorder& rec, const TensorView& x, const GemmWeight& w, const Tenso
   else
     wfmt = f32 ? VK_FORMAT_R32_SFLOAT : VK_FORMAT_R32_UINT;
   const uint64_t range_floats = caps.max_storage_buffer_range / 4;
+  // X: rotate reads vec4 texels, tiled one value per texel; an fp16 view converts to fp32 on fetch.
+  const VkFormat xfmt = plan.kernel == GemmKernel::Rotate
+                            ? (x_f16 ? VK_FORMAT_R16G16B16A16_SFLOAT : VK_FORMAT_R32G32B32A32_SFLOAT)
+                            : (x_f16 ? VK_FORMAT_R16_SFLOAT : VK_FORMAT_R32_SFLOAT);
   const uint64_t texel_words = (wfmt == VK_FORMAT_R32_SFLOAT || wfmt == VK_FORMAT_R32_UINT) ? 1 : 4;
   require(uint64_t(N * w.row_words) <= std::min<uint64_t>(range_floats, uint64_t(caps.max_texel_buffer_elements) * texel_words),
           "linear", "weight [" + std::to_string(N) + ", " + std::to_string(K) + "] is larger than one binding; split N");
@@ -139,12 +183,12 @@ void linear(Recorder& rec, const TensorView& x, const GemmWeight& w, const Tenso
   Groups per_chunk_groups;
   uint32_t rows_per_group = 1;
   KernelSpec spec;
-  spec.shader = shader_name(plan, w.format, K, w.packed_lanes != 0);
+  spec.shader = shader_name(plan, w.format, K, w.packed_lanes != 0, y_f16);
   switch (plan.kernel) {
     case GemmKernel::Rotate:
       spec.bindings = {BindingKind::UniformTexel, BindingKind::UniformTexel, BindingKind::UniformTexel,
                        BindingKind::Storage,      BindingKind::Storage,      BindingKind::Storage,
-                       BindingKind::Storage,      BindingKind::Storage};
+                       BindingKind::Storage,      BindingKind::Storage,      BindingKind::Storage};
       spec.spec = {plan.lanes, plan.tile.tm, plan.tile.tn, act};
       spec.required_subgroup_size = plan.lanes;  // one subgroup per workgroup
       per_chunk_groups.x = ceil_div(N, uint64_t(plan.tile.tn) * plan.lanes);
@@ -173,12 +217,15 @@ void linear(Recorder& rec, const TensorView& x, const GemmWeight& w, const Tenso
   spec.push_size = sizeof(GemmPush);
   const Kernel& kern = ctx.kernel(spec);
 
-  // Split M so that X, Y and R chunks each fit one binding; 64-row multiples keep offsets aligned.
-  const uint64_t x_limit = std::min<uint64_t>(range_floats, caps.max_texel_buffer_elements);
-  int64_t chunk = int64_t(std::min(x_limit / uint64_t(K), range_floats / uint64_t(N)));
+  // Split M so that X, Y and R chunks each fit one binding (in bytes of their own dtypes); chunks
+  // of 64 rows (128 with a 2-byte operand) keep every chunk offset a multiple of 256 bytes.
+  const uint64_t xsize = dtype_size(x.dtype), ysize = dtype_size(y.dtype);
+  const uint64_t x_limit = std::min<uint64_t>(caps.max_storage_buffer_range / xsize, caps.max_texel_buffer_elements);
+  int64_t chunk = int64_t(std::min(x_limit / uint64_t(K), caps.max_storage_buffer_range / ysize / uint64_t(N)));
   require(chunk >= 1, "linear", "one row of x or y is larger than a binding");
   chunk = std::min<int64_t>(chunk, int64_t(std::min(caps.max_workgroup_count[0], caps.max_workgroup_count[1])) * rows_per_group);
-  if (chunk >= 64) chunk -= chunk % 64;
+  const int64_t align_rows = 256 / (4 * int64_t(std::min(xsize, ysize)));
+  if (chunk >= align_rows) chunk -= chunk % align_rows;
 
   uint32_t flags = (bias ? kGemmBias : 0u) | (w.has_mean ? kGemmMean : 0u) | (epi.residual ? kGemmResidual : 0u) |
                    (epi.gamma ? kGemmGamma : 0u);
@@ -186,6 +233,11 @@ void linear(Recorder& rec, const TensorView& x, const GemmWeight& w, const Tenso
   const TensorView r2 = epi.residual ? epi.residual->reshaped({M, N}) : y2;
   const BufferSpan groups_span = w.groups.size ? w.groups : w.data;
   const std::string shape = std::to_string(M) + "x" + std::to_string(N) + "x" + std::to_string(K);
+  // int8 mean–residual weights on the rotate kernel take Σk X per row from a row_sum pass (one
+  // buffer of `chunk` rows reused by every chunk: the recorder's barriers order the reuse).
+  const bool row_sums = plan.kernel == GemmKernel::Rotate && w.format == WeightFormat::I8 && w.has_mean;
+  Tensor sums;
+  if (row_sums) sums = Tensor(ctx, {std::min(chunk, M)}, DType::F32, "linear.row_sums");
   for (int64_t m0 = 0; m0 < M; m0 += chunk) {
     const int64_t m = std::min(chunk, M - m0);
     const TensorView xs = x2.rows(m0, m), ys = y2.rows(m0, m), rs = r2.rows(m0, m);
@@ -195,21 +247,33 @@ void linear(Recorder& rec, const TensorView& x, const GemmWeight& w, const Tenso
     Groups g = per_chunk_groups;
     g.y = ceil_div(m, rows_per_group);
     if (plan.kernel == GemmKernel::Rotate) std::swap(g.x, g.y);  // rotate walks M along x (see the shader)
-    const DispatchInfo info{"linear", shape + ":" + weight_format_name(w.format) + ":" + gemm_kernel_name(plan.kernel),
+    const DispatchInfo info{"linear", shape + ":" + weight_format_name(w.format) + ":" + gemm_kernel_name(plan.kernel) +
+                                          (x_f16 || y_f16 ? std::string(":x") + dtype_name(x.dtype) + ":y" + dtype_name(y.dtype) : ""),
                             2.0 * m * N * K,
-                            4.0 * double(m) * K + double(w.device_bytes()) + 4.0 * double(m) * N * (epi.residual ? 2 : 1)};
+                            double(xsize) * m * K + double(w.device_bytes()) + double(ysize) * m * N * (epi.residual ? 2 : 1)};
     if (plan.kernel == GemmKernel::KSplit) {
       rec.dispatch(kern, {Binding(xs.span, K % 4 == 0 ? VK_FORMAT_R32G32B32A32_SFLOAT : VK_FORMAT_R32_SFLOAT),
                           Binding(w.data, wfmt), bias ? bias->span : ys.span, ys.span},
                    push, g, info);
       continue;
     }
+    if (plan.kernel == GemmKernel::Tiled) {
+      rec.dispatch(kern,
+                   {Binding(xs.span, xfmt), Binding(w.data, wfmt), Binding(groups_span, VK_FORMAT_R32_UINT),
+                    bias ? bias->span : ys.span, w.channel.size ? w.channel : ys.span,
+                    epi.gamma ? epi.gamma->span : ys.span, rs.span, ys.span},
+                   push, g, info);
+      continue;
+    }
+    const BufferSpan sums_span = row_sums ? sums.view().span.sub(0, uint64_t(m) * 4) : ys.span;
+    if (row_sums) record_row_sums(rec, xs.span, xfmt, m, K, sums_span, x_f16);
     rec.dispatch(kern,
-                 {Binding(xs.span, plan.kernel == GemmKernel::Rotate ? VK_FORMAT_R32G32B32A32_SFLOAT : VK_FORMAT_R32_SFLOAT), Binding(w.data, wfmt), Binding(groups_span, VK_FORMAT_R32_UINT),
+                 {Binding(xs.span, xfmt), Binding(w.data, wfmt), Binding(groups_span, VK_FORMAT_R32_UINT),
                   bias ? bias->span : ys.span, w.channel.size ? w.channel : ys.span,
-                  epi.gamma ? epi.gamma->span : ys.span, rs.span, ys.span},
+                  epi.gamma ? epi.gamma->span : ys.span, rs.span, ys.span, sums_span},
                  push, g, info);
   }
+  if (row_sums) rec.hold(std::move(sums));
 }
 
 }  // namespace vge::ops

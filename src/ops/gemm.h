@@ -1,7 +1,10 @@
 #pragma once
 // Linear layers in the nn.Linear layout with fused epilogues:
 //   Y = X·Ŵᵀ (+bias) (+GELU | ReLU) (then Y = R + γ ⊙ Y: residual + LayerScale, R may be Y itself)
-// Ŵ in fp32, fp16, int8 or int4 (ops/gemm_weight.h), fp32 activations, fp32 accumulation.
+// Ŵ in fp32, fp16, int8 or int4 (ops/gemm_weight.h), fp32 accumulation. Activations: x and y
+// F32 or F16 storage in any combination, the residual in y's dtype (bias, γ F32); an F16 x needs
+// fp16 uniform texel buffers (DeviceCaps::texel_f16), an F16 y storageBuffer16BitAccess, and the
+// epilogue runs in fp32 with one rounding at the store. ksplit takes F32 activations only.
 // One op, three kernels, chosen per device (gemm_plan):
 //   rotate  shaders/gemm_rotate.comp register tiles, lanes split N and walk K in a lane-rotated
 //                                    order (no cross-lane traffic): CPU devices (llvmpipe), K % 4 == 0
@@ -61,7 +64,8 @@ struct LinearEpilogue {
   LinearEpilogue(Activation a) : act(a) {}  // NOLINT: an activation alone is an epilogue
 };
 
-// x [.., K] (leading dims flattened to M), w [N, K] in any format, bias [N] or null, y [.., N].
+// x [.., K] (leading dims flattened to M), w [N, K] in any format, bias [N] or null, y [.., N];
+// x, y, residual F32 or F16 as above (other combinations throw, naming the dtypes).
 void linear(Recorder& rec, const TensorView& x, const GemmWeight& w, const TensorView* bias, const TensorView& y,
             const LinearEpilogue& epilogue = {});
 // fp32 weight [N, K] (an nn.Linear weight as is).

@@ -128,6 +128,12 @@ DeviceCaps query_device_caps(VkPhysicalDevice pd) {
   vkGetPhysicalDeviceFeatures2(pd, &feats);
   c.storage_16bit = f16s.storageBuffer16BitAccess;
   c.storage_8bit = f8s.storageBuffer8BitAccess;
+  c.texel_f16 = true;
+  for (VkFormat f : {VK_FORMAT_R16_SFLOAT, VK_FORMAT_R16G16B16A16_SFLOAT}) {
+    VkFormatProperties fp{};
+    vkGetPhysicalDeviceFormatProperties(pd, f, &fp);
+    c.texel_f16 = c.texel_f16 && (fp.bufferFeatures & VK_FORMAT_FEATURE_UNIFORM_TEXEL_BUFFER_BIT);
+  }
   c.shader_float16 = f16i8.shaderFloat16;
   c.shader_int8 = f16i8.shaderInt8;
   c.shader_int64 = feats.features.shaderInt64;
@@ -223,6 +229,7 @@ nlohmann::json to_json(const DeviceCaps& c) {
       {"features",
        {{"storage_buffer_16bit", c.storage_16bit},
         {"storage_buffer_8bit", c.storage_8bit},
+        {"uniform_texel_f16", c.texel_f16},
         {"shader_float16", c.shader_float16},
         {"shader_int8", c.shader_int8},
         {"shader_int64", c.shader_int64},

@@ -49,6 +49,9 @@ struct DeviceCaps {
   // Numeric features.
   bool storage_16bit = false;  // storageBuffer16BitAccess
   bool storage_8bit = false;   // storageBuffer8BitAccess
+  // R16_SFLOAT and R16G16B16A16_SFLOAT both usable as uniform texel buffers (fp16 activations
+  // read through the sampler, which converts to fp32: ops::linear)
+  bool texel_f16 = false;
   bool shader_float16 = false;
   bool shader_int8 = false;
   bool shader_int64 = false;

@@ -29,9 +29,17 @@ Tensor::Tensor(Context& ctx, Shape shape, DType dtype, const std::string& name)
   buffer_ = ctx.allocate(bytes(), name);
 }
 
-Tensor Tensor::from_host(Context& ctx, Shape shape, const float* data, const std::string& name) {
-  Tensor t(ctx, std::move(shape), DType::F32, name);
-  t.upload(ctx, data, t.bytes());
+Tensor Tensor::from_host(Context& ctx, Shape shape, const float* data, const std::string& name, DType dtype) {
+  if (dtype != DType::F32 && dtype != DType::F16)
+    throw Error("tensor " + name + ": from_host() writes F32 or F16 tensors, not " + dtype_name(dtype));
+  Tensor t(ctx, std::move(shape), dtype, name);
+  if (dtype == DType::F32) {
+    t.upload(ctx, data, t.bytes());
+  } else {
+    std::vector<uint16_t> h(static_cast<size_t>(t.numel()));
+    for (size_t i = 0; i < h.size(); ++i) h[i] = f32_to_f16(data[i]);
+    t.upload(ctx, h.data(), t.bytes());
+  }
   return t;
 }
 
@@ -43,8 +51,14 @@ void Tensor::upload(Context& ctx, const void* data, size_t n) {
 }
 
 std::vector<float> Tensor::to_host(Context& ctx) const {
-  if (dtype_ != DType::F32) throw Error("tensor " + name_ + ": to_host() reads F32 tensors only");
   std::vector<float> out(static_cast<size_t>(numel()));
+  if (dtype_ == DType::F16) {
+    std::vector<uint16_t> h(out.size());
+    ctx.download(view().span, h.data(), bytes());
+    for (size_t i = 0; i < h.size(); ++i) out[i] = f16_to_f32(h[i]);
+    return out;
+  }
+  if (dtype_ != DType::F32) throw Error("tensor " + name_ + ": to_host() reads F32 or F16 tensors only");
   ctx.download(view().span, out.data(), bytes());
   return out;
 }

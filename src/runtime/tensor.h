@@ -32,7 +32,9 @@ class Tensor {
   Tensor() = default;
   Tensor(Context& ctx, Shape shape, DType dtype, const std::string& name);
 
-  static Tensor from_host(Context& ctx, Shape shape, const float* data, const std::string& name);
+  // fp32 host data into an F32 tensor, or into an F16 one (rounded to nearest even: f32_to_f16).
+  static Tensor from_host(Context& ctx, Shape shape, const float* data, const std::string& name,
+                          DType dtype = DType::F32);
 
   TensorView view() const { return TensorView{buffer_.span(0, bytes()), shape_, dtype_}; }
   operator TensorView() const { return view(); }  // NOLINT: a tensor is usable where a view is
@@ -43,7 +45,7 @@ class Tensor {
   const std::string& name() const { return name_; }
 
   void upload(Context& ctx, const void* data, size_t bytes);
-  std::vector<float> to_host(Context& ctx) const;  // F32 tensors
+  std::vector<float> to_host(Context& ctx) const;  // F32 tensors, or F16 ones widened to fp32
 
  private:
   Buffer buffer_;

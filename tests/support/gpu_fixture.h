@@ -24,19 +24,22 @@ std::vector<float> random_floats(size_t n, uint32_t seed, float lo = -1.f, float
 
 // A tensor with sentinel guard regions before and after it: catches writes out
 // of bounds. The view has the requested shape; check_guards() verifies the rest.
+// F32 or F16 (init rounded to fp16 as f32_to_f16 does, to_host() widens back to fp32).
 class GuardedTensor {
  public:
   static constexpr size_t kGuardFloats = 256;  // 1 KiB: keeps the view's offset aligned on every device
-  GuardedTensor(Context& ctx, Shape shape, const std::vector<float>* init = nullptr);
+  GuardedTensor(Context& ctx, Shape shape, const std::vector<float>* init = nullptr, DType dtype = DType::F32);
   TensorView view() const;
   operator TensorView() const { return view(); }  // NOLINT
   std::vector<float> to_host() const;
-  // Number of guard floats that no longer hold the sentinel.
+  // Number of guard elements (floats, or halves for F16) that no longer hold the sentinel.
   size_t corrupted_guards() const;
 
  private:
+  size_t guard_elems() const { return kGuardFloats * 4 / dtype_size(dtype_); }
   Context& ctx_;
   Shape shape_;
+  DType dtype_;
   Buffer buffer_;
 };
 
@@ -48,11 +51,12 @@ struct ErrorStats {
 };
 ErrorStats compare(const std::vector<float>& got, const std::vector<float>& want);
 
-// Fails the test (with the stats) unless every value is finite and within both bounds.
+// Fails the test (with the stats and the test's seed) unless every value is finite and within both bounds.
 void expect_close(const std::vector<float>& got, const std::vector<float>& want, double max_abs_tol,
                   double nmse_tol, const std::string& what);
 
-// A fixed seed derived from the current test's full name, logged once.
+// A fixed seed derived from the current test's full name: recorded as a property and
+// printed once per test ("[ seed     ] Suite.Name: N"), so ctest's output of a failure shows it.
 uint32_t test_seed();
 
 }  // namespace vge::test
