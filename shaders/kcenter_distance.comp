@@ -1,7 +1,7 @@
 #version 450
 // One step of metric k-center farthest-first traversal (Gonzalez):
 //   c_t = argmax_i min_{j<t} ||x_i - c_j||        (ties: the lowest index i)
-// Reproduces, per step t:
+// Reproduces: per step t, the farthest-first update of the CPU/PyTorch formulation
 //   d2 = ((x - x[c_t]) ** 2).sum(-1); min_dist = torch.minimum(min_dist, d2); min_dist[c_t] = -1
 //   c_{t+1} = argmax(min_dist)   (torch.argmax returns the first maximal index, as here)
 //

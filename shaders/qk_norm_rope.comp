@@ -7,6 +7,12 @@
 // Positions: token t of a frame (t = index in the frame's P tokens); t < patch_start → (0,0);
 // else p = t - patch_start, (y, x) = (p / grid_w + 1, p % grid_w + 1), as the aggregator's pos + 1.
 // cos/sin come from a host table built in fp32 as the official code does.
+// Reproduces: vggt.layers.attention.Attention.forward's `q, k = self.q_norm(q), self.k_norm(k)`
+// (qk_norm: nn.LayerNorm(head_dim) with its weight and bias, per token and head), then
+// `q = self.rope(q, pos); k = self.rope(k, pos)` with vggt.layers.rope.RotaryPositionEmbedding2D:
+// features split in halves (y then x), each _apply_1d_rope: angles = pos ⊗ 1/base^(arange(0, d/2, 2)/(d/2)),
+// cos/sin of cat(angles, angles), out = x·cos + rotate_features(x)·sin, rotate_features = cat(-x2, x1).
+// Either step can be off (flags), as with qk_norm=False / rope=None.
 //
 // Bindings:   0 qkv [tokens, 3C] fp32 (read-write)   1 q_norm weight,bias [2d]   2 k_norm weight,bias [2d]
 //             3 rope table [max_pos, d/2] cos then [max_pos, d/2] sin (fp32)

@@ -1,13 +1,27 @@
 // vggt-edge: VGGT 3D reconstruction on Vulkan compute.
-// Exit codes: 0 success, 1 runtime error (bad input, device failure), 2 usage error.
+// Exit codes: 0 success, 1 runtime error (bad input, device failure, or any Vulkan
+// validation message with VGGT_EDGE_VALIDATE=1), 2 usage error.
 #include <cstdio>
 #include <exception>
 
 #include "cli/commands.h"
+#include "runtime/instance.h"
 #include "runtime/vk_check.h"
 #include "vggt_edge/version.h"
 
-int main(int argc, char** argv) {
+namespace {
+// With validation on, any message of any Vulkan instance of the run (leaks at device
+// teardown included: every Context is gone by now) makes the run fail, so tests that
+// run the program with VGGT_EDGE_VALIDATE=1 catch them from the exit code alone.
+int with_validation_check(int rc) {
+  if (!vge::validation_requested()) return rc;
+  const int n = vge::Instance::process_validation_messages();
+  if (n == 0) return rc;
+  std::fprintf(stderr, "vggt-edge: error: the Vulkan validation layer reported %d message(s) during this run (printed above)\n", n);
+  return rc == 0 ? 1 : rc;
+}
+
+int run(int argc, char** argv) {
   CLI::App app{"vggt-edge " VGGT_EDGE_VERSION_STRING
                ": VGGT feed-forward 3D reconstruction on Vulkan compute shaders"};
   app.set_version_flag("--version", VGGT_EDGE_VERSION_STRING);
@@ -43,3 +57,6 @@ int main(int argc, char** argv) {
   }
   return 0;
 }
+}  // namespace
+
+int main(int argc, char** argv) { return with_validation_check(run(argc, argv)); }

@@ -17,3 +17,4 @@ target_link_libraries(vge_ops PUBLIC vge_runtime)
 # Plain CPU references of every op (tests, selfcheck, benchmarks).
 add_library(vge_ops_ref STATIC ref/reference.cpp)
 target_include_directories(vge_ops_ref PUBLIC ${PROJECT_SOURCE_DIR}/src)
+target_link_libraries(vge_ops_ref PRIVATE Eigen3::Eigen)  # linear / layer_norm / softmax, in double

@@ -1,5 +1,6 @@
 #include "runtime/context.h"
 
+#include <algorithm>
 #include <cstdlib>
 #include <cstring>
 #include <sstream>
@@ -119,7 +120,7 @@ void Context::create_device() {
 }
 
 Context::~Context() {
-  if (device_) vkDeviceWaitIdle(device_);
+  if (device_) VGE_VK_CHECK_NOTHROW(vkDeviceWaitIdle(device_));  // a destructor: logged, not thrown
   for (auto& [key, k] : kernels_) {
     vkDestroyPipeline(device_, k->pipeline, nullptr);
     vkDestroyPipelineLayout(device_, k->layout, nullptr);
@@ -238,59 +239,80 @@ void Context::end_one_shot(VkCommandBuffer cb) {
   vkFreeCommandBuffers(device_, command_pool_, 1, &cb);
 }
 
+namespace {
+void memory_barrier(VkCommandBuffer cb, VkPipelineStageFlags src_stage, VkAccessFlags src_access,
+                    VkPipelineStageFlags dst_stage, VkAccessFlags dst_access) {
+  VkMemoryBarrier mb{VK_STRUCTURE_TYPE_MEMORY_BARRIER};
+  mb.srcAccessMask = src_access;
+  mb.dstAccessMask = dst_access;
+  vkCmdPipelineBarrier(cb, src_stage, dst_stage, 0, 1, &mb, 0, nullptr, 0, nullptr);
+}
+constexpr VkPipelineStageFlags kComputeOrTransfer = VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT | VK_PIPELINE_STAGE_TRANSFER_BIT;
+constexpr VkAccessFlags kShaderAccess = VK_ACCESS_SHADER_READ_BIT | VK_ACCESS_SHADER_WRITE_BIT;
+}  // namespace
+
 void Context::staging_copy(const BufferSpan& span, void* host, VkDeviceSize bytes, bool to_device) {
   // Chunks of at most one block keep staging memory small for huge weights.
   const VkDeviceSize chunk = std::min<VkDeviceSize>(bytes, 64ull << 20);
-  {
-    // A host-visible buffer outside the device-local allocator.
-    VkBufferCreateInfo bi{VK_STRUCTURE_TYPE_BUFFER_CREATE_INFO};
-    bi.size = chunk;
-    bi.usage = VK_BUFFER_USAGE_TRANSFER_SRC_BIT | VK_BUFFER_USAGE_TRANSFER_DST_BIT;
-    VkBuffer buf;
-    VGE_VK_CHECK(vkCreateBuffer(device_, &bi, nullptr, &buf));
-    VkMemoryRequirements req;
-    vkGetBufferMemoryRequirements(device_, buf, &req);
-    VkPhysicalDeviceMemoryProperties mem;
-    vkGetPhysicalDeviceMemoryProperties(physical_, &mem);
-    const VkMemoryPropertyFlags want = VK_MEMORY_PROPERTY_HOST_VISIBLE_BIT | VK_MEMORY_PROPERTY_HOST_COHERENT_BIT;
-    uint32_t type = UINT32_MAX;
-    for (uint32_t i = 0; i < mem.memoryTypeCount && type == UINT32_MAX; ++i)
-      if ((req.memoryTypeBits & (1u << i)) && (mem.memoryTypes[i].propertyFlags & want) == want) type = i;
-    if (type == UINT32_MAX) {
-      vkDestroyBuffer(device_, buf, nullptr);
-      throw Error("the device has no host-visible coherent memory for staging copies");
+  // A host-visible buffer outside the device-local allocator, freed on every path.
+  struct Staging {
+    VkDevice device;
+    VkBuffer buf = VK_NULL_HANDLE;
+    VkDeviceMemory memory = VK_NULL_HANDLE;
+    ~Staging() {
+      if (buf) vkDestroyBuffer(device, buf, nullptr);
+      if (memory) vkFreeMemory(device, memory, nullptr);
     }
-    VkMemoryAllocateInfo ai{VK_STRUCTURE_TYPE_MEMORY_ALLOCATE_INFO};
-    ai.allocationSize = req.size;
-    ai.memoryTypeIndex = type;
-    VkDeviceMemory memory;
-    VkResult r = vkAllocateMemory(device_, &ai, nullptr, &memory);
-    if (r != VK_SUCCESS) {
-      vkDestroyBuffer(device_, buf, nullptr);
-      vk_check(r, "vkAllocateMemory");
-    }
-    VGE_VK_CHECK(vkBindBufferMemory(device_, buf, memory, 0));
-    void* mapped;
-    VGE_VK_CHECK(vkMapMemory(device_, memory, 0, VK_WHOLE_SIZE, 0, &mapped));
-    auto* bytes_host = static_cast<std::byte*>(host);
-    for (VkDeviceSize done = 0; done < bytes; done += chunk) {
-      const VkDeviceSize n = std::min(chunk, bytes - done);
-      if (to_device) std::memcpy(mapped, bytes_host + done, n);
-      submit_now([&](VkCommandBuffer cb) {
-        VkBufferCopy region{};
-        region.size = n;
-        if (to_device) {
-          region.dstOffset = span.offset + done;
-          vkCmdCopyBuffer(cb, buf, span.buffer, 1, &region);
-        } else {
-          region.srcOffset = span.offset + done;
-          vkCmdCopyBuffer(cb, span.buffer, buf, 1, &region);
-        }
-      });
-      if (!to_device) std::memcpy(bytes_host + done, mapped, n);
-    }
-    vkDestroyBuffer(device_, buf, nullptr);
-    vkFreeMemory(device_, memory, nullptr);
+  } st{device_};
+  VkBufferCreateInfo bi{VK_STRUCTURE_TYPE_BUFFER_CREATE_INFO};
+  bi.size = chunk;
+  bi.usage = VK_BUFFER_USAGE_TRANSFER_SRC_BIT | VK_BUFFER_USAGE_TRANSFER_DST_BIT;
+  VGE_VK_CHECK(vkCreateBuffer(device_, &bi, nullptr, &st.buf));
+  VkMemoryRequirements req;
+  vkGetBufferMemoryRequirements(device_, st.buf, &req);
+  VkPhysicalDeviceMemoryProperties mem;
+  vkGetPhysicalDeviceMemoryProperties(physical_, &mem);
+  const VkMemoryPropertyFlags want = VK_MEMORY_PROPERTY_HOST_VISIBLE_BIT | VK_MEMORY_PROPERTY_HOST_COHERENT_BIT;
+  uint32_t type = UINT32_MAX;
+  for (uint32_t i = 0; i < mem.memoryTypeCount && type == UINT32_MAX; ++i)
+    if ((req.memoryTypeBits & (1u << i)) && (mem.memoryTypes[i].propertyFlags & want) == want) type = i;
+  if (type == UINT32_MAX) throw Error("the device has no host-visible coherent memory for staging copies");
+  VkMemoryAllocateInfo ai{VK_STRUCTURE_TYPE_MEMORY_ALLOCATE_INFO};
+  ai.allocationSize = req.size;
+  ai.memoryTypeIndex = type;
+  VGE_VK_CHECK(vkAllocateMemory(device_, &ai, nullptr, &st.memory));
+  VGE_VK_CHECK(vkBindBufferMemory(device_, st.buf, st.memory, 0));
+  void* mapped;
+  VGE_VK_CHECK(vkMapMemory(device_, st.memory, 0, VK_WHOLE_SIZE, 0, &mapped));
+  auto* bytes_host = static_cast<std::byte*>(host);
+  for (VkDeviceSize done = 0; done < bytes; done += chunk) {
+    const VkDeviceSize n = std::min(chunk, bytes - done);
+    if (to_device) std::memcpy(mapped, bytes_host + done, n);
+    submit_now([&](VkCommandBuffer cb) {
+      VkBufferCopy region{};
+      region.size = n;
+      if (to_device) {
+        // Why: earlier dispatches (or copies) may still read (WAR: the execution dependency) or write
+        // (WAW) the range this copy overwrites.
+        memory_barrier(cb, kComputeOrTransfer, VK_ACCESS_SHADER_WRITE_BIT | VK_ACCESS_TRANSFER_WRITE_BIT,
+                       VK_PIPELINE_STAGE_TRANSFER_BIT, VK_ACCESS_TRANSFER_WRITE_BIT);
+        region.dstOffset = span.offset + done;
+        vkCmdCopyBuffer(cb, st.buf, span.buffer, 1, &region);
+        // Why: later dispatches read (or write) what this copy wrote (transfer write -> shader access).
+        memory_barrier(cb, VK_PIPELINE_STAGE_TRANSFER_BIT, VK_ACCESS_TRANSFER_WRITE_BIT,
+                       VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, kShaderAccess);
+      } else {
+        // Why: the copy reads what earlier dispatches (or copies) wrote (shader write -> transfer read).
+        memory_barrier(cb, kComputeOrTransfer, VK_ACCESS_SHADER_WRITE_BIT | VK_ACCESS_TRANSFER_WRITE_BIT,
+                       VK_PIPELINE_STAGE_TRANSFER_BIT, VK_ACCESS_TRANSFER_READ_BIT);
+        region.srcOffset = span.offset + done;
+        vkCmdCopyBuffer(cb, span.buffer, st.buf, 1, &region);
+        // Why: the host reads the staging buffer after the fence; a fence alone does not make device writes visible.
+        memory_barrier(cb, VK_PIPELINE_STAGE_TRANSFER_BIT, VK_ACCESS_TRANSFER_WRITE_BIT, VK_PIPELINE_STAGE_HOST_BIT,
+                       VK_ACCESS_HOST_READ_BIT);
+      }
+    });
+    if (!to_device) std::memcpy(bytes_host + done, mapped, n);
   }
 }
 

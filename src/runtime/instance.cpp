@@ -13,9 +13,10 @@ constexpr const char* kValidationLayer = "VK_LAYER_KHRONOS_validation";
 
 bool has_layer(const char* name) {
   uint32_t n = 0;
-  vkEnumerateInstanceLayerProperties(&n, nullptr);
+  VGE_VK_CHECK(vkEnumerateInstanceLayerProperties(&n, nullptr));
   std::vector<VkLayerProperties> layers(n);
-  vkEnumerateInstanceLayerProperties(&n, layers.data());
+  VGE_VK_CHECK(vkEnumerateInstanceLayerProperties(&n, layers.data()));
+  layers.resize(n);
   for (auto& l : layers)
     if (std::strcmp(l.layerName, name) == 0) return true;
   return false;
@@ -23,9 +24,10 @@ bool has_layer(const char* name) {
 
 bool has_instance_extension(const char* name) {
   uint32_t n = 0;
-  vkEnumerateInstanceExtensionProperties(nullptr, &n, nullptr);
+  VGE_VK_CHECK(vkEnumerateInstanceExtensionProperties(nullptr, &n, nullptr));
   std::vector<VkExtensionProperties> exts(n);
-  vkEnumerateInstanceExtensionProperties(nullptr, &n, exts.data());
+  VGE_VK_CHECK(vkEnumerateInstanceExtensionProperties(nullptr, &n, exts.data()));
+  exts.resize(n);
   for (auto& e : exts)
     if (std::strcmp(e.extensionName, name) == 0) return true;
   return false;

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cstdio>
 #include <cstdlib>
+#include <cstring>
 
 #include "runtime/vk_check.h"
 
@@ -49,6 +50,11 @@ void Buffer::reset() {
     owner_ = nullptr;
     span_ = {};
   }
+}
+
+bool force_staging_requested() {
+  const char* v = std::getenv("VGGT_EDGE_FORCE_STAGING");
+  return v && *v && std::strcmp(v, "0") != 0;
 }
 
 namespace {
@@ -99,6 +105,9 @@ Allocator::Allocator(VkDevice device, VkPhysicalDevice pd, const DeviceCaps& cap
   if (memory_type_ == UINT32_MAX) memory_type_ = find(0);
   if (memory_type_ == UINT32_MAX) throw Error("no Vulkan memory type can hold storage buffers");
   if (!host_visible_) host_visible_ = (mem.memoryTypes[memory_type_].propertyFlags & mapped) == mapped;
+  // VGGT_EDGE_FORCE_STAGING=1: blocks are not mapped, so every host copy goes through
+  // Context's staging path as on a discrete GPU (how that path is tested on lavapipe).
+  if (force_staging_requested()) host_visible_ = false;
   const uint32_t heap = mem.memoryTypes[memory_type_].heapIndex;
   if (!std::getenv("VGGT_EDGE_MEMORY_BUDGET_MB")) stats_.budget = mem.memoryHeaps[heap].size;
 }

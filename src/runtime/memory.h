@@ -3,7 +3,8 @@
 // per tensor). Each block carries one VkBuffer over its whole range, so a
 // tensor is (block buffer, offset, size). On UMA devices (integrated GPUs,
 // lavapipe) blocks are host-visible and persistently mapped: the host writes
-// tensors directly; elsewhere Context::upload/download go through staging.
+// tensors directly; elsewhere (or with VGGT_EDGE_FORCE_STAGING=1)
+// Context::upload/download go through staging.
 #include <vulkan/vulkan.h>
 
 #include <cstddef>
@@ -110,5 +111,9 @@ class Allocator {
 };
 
 std::string format_bytes(uint64_t bytes);
+
+// True when VGGT_EDGE_FORCE_STAGING is set to a non-empty value other than "0": the
+// allocator then never maps its blocks and host copies are staged, even on UMA devices.
+bool force_staging_requested();
 
 }  // namespace vge

@@ -36,8 +36,9 @@ Recorder::Recorder(Context& ctx, bool timestamps) : ctx_(ctx) {
 
 Recorder::~Recorder() {
   VkDevice d = ctx_.device();
-  if (recording_) vkEndCommandBuffer(cb_);
-  release_transients();
+  // A destructor cannot throw: failures are logged.
+  if (recording_) VGE_VK_CHECK_NOTHROW(vkEndCommandBuffer(cb_));
+  release_transients(true);
   for (auto p : pools_) vkDestroyDescriptorPool(d, p, nullptr);
   for (auto q : query_pools_) vkDestroyQueryPool(d, q, nullptr);
   vkDestroyFence(d, fence_, nullptr);
@@ -191,11 +192,16 @@ void Recorder::check_binding(const Kernel& k, uint32_t i, const Binding& b) cons
                 std::to_string(caps.max_texel_buffer_elements) + ")");
 }
 
-void Recorder::release_transients() {
+void Recorder::release_transients(bool in_destructor) {
   for (auto v : views_) vkDestroyBufferView(ctx_.device(), v, nullptr);
   views_.clear();
-  for (auto p : pools_) vkResetDescriptorPool(ctx_.device(), p, 0);
   pool_in_use_ = 0;
+  for (auto p : pools_) {
+    if (in_destructor)
+      VGE_VK_CHECK_NOTHROW(vkResetDescriptorPool(ctx_.device(), p, 0));
+    else
+      VGE_VK_CHECK(vkResetDescriptorPool(ctx_.device(), p, 0));
+  }
 }
 
 void Recorder::run() {

@@ -92,7 +92,8 @@ class Recorder {
   void begin();
   VkDescriptorSet allocate_set(VkDescriptorSetLayout layout);
   void new_pool();
-  void release_transients();
+  // in_destructor: failures are logged instead of thrown.
+  void release_transients(bool in_destructor = false);
   void check_binding(const Kernel& k, uint32_t i, const Binding& b) const;
 
   Context& ctx_;

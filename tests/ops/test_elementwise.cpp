@@ -16,29 +16,33 @@ TEST_P(ElementwiseT, BinaryWithBroadcast) {
   const int64_t n = GetParam();
   Context& ctx = context();
   const uint32_t seed = test_seed();
-  // b either full-size or one row of length 3 broadcast over n/3 rows (n rounded to a multiple of 3).
+  // add/mul/scale at exactly n elements (1, 257, 1025 … included); the broadcast case adds one row of
+  // length 3 over n/3 rows (n rounded down to a multiple of 3, at least one row).
   const int64_t rows = std::max<int64_t>(n / 3, 1), len = 3, total = rows * len;
-  auto ah = random_floats(total, seed), bh = random_floats(total, seed + 1), rh = random_floats(len, seed + 2);
-  GuardedTensor a(ctx, {rows, len}, &ah), b(ctx, {rows, len}, &bh), r(ctx, {len}, &rh), sum(ctx, {rows, len}),
-      prod(ctx, {rows, len}), bsum(ctx, {rows, len}), scaled(ctx, {rows, len});
+  auto ah = random_floats(n, seed), bh = random_floats(n, seed + 1), rh = random_floats(len, seed + 2),
+       ch = random_floats(total, seed + 3);
+  GuardedTensor a(ctx, {n}, &ah), b(ctx, {n}, &bh), sum(ctx, {n}), prod(ctx, {n}), scaled(ctx, {n}),
+      c(ctx, {rows, len}, &ch), r(ctx, {len}, &rh), bsum(ctx, {rows, len});
   Recorder rec(ctx);
   ops::add(rec, a, b, sum);
   ops::mul(rec, a, b, prod);
-  ops::add(rec, a, r, bsum);
   ops::scale(rec, a, -2.5f, scaled);
+  ops::add(rec, c, r, bsum);
   rec.run();
-  std::vector<float> w_sum(total), w_prod(total), w_bsum(total), w_scaled(total);
-  for (int64_t i = 0; i < total; ++i) {
+  std::vector<float> w_sum(n), w_prod(n), w_scaled(n), w_bsum(total);
+  for (int64_t i = 0; i < n; ++i) {
     w_sum[i] = ah[i] + bh[i];
     w_prod[i] = ah[i] * bh[i];
-    w_bsum[i] = ah[i] + rh[i % len];
     w_scaled[i] = ah[i] * -2.5f;
   }
+  for (int64_t i = 0; i < total; ++i) w_bsum[i] = ch[i] + rh[i % len];
   expect_close(sum.to_host(), w_sum, 0, 0, "add");
   expect_close(prod.to_host(), w_prod, 0, 0, "mul");
-  expect_close(bsum.to_host(), w_bsum, 0, 0, "add broadcast");
   expect_close(scaled.to_host(), w_scaled, 0, 0, "scale");
+  expect_close(bsum.to_host(), w_bsum, 0, 0, "add broadcast");
   EXPECT_EQ(sum.corrupted_guards() + prod.corrupted_guards() + bsum.corrupted_guards() + scaled.corrupted_guards(), 0u);
+  EXPECT_EQ(a.corrupted_guards() + b.corrupted_guards() + c.corrupted_guards() + r.corrupted_guards(), 0u)
+      << "inputs' guards modified";
 }
 
 TEST_P(ElementwiseT, Activations) {

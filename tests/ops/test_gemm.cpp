@@ -3,6 +3,8 @@
 // large enough that X spans more than one maxStorageBufferRange binding.
 #include <gtest/gtest.h>
 
+#include <random>
+
 #include "ops/gemm.h"
 #include "ops/ref/reference.h"
 #include "support/gpu_fixture.h"
@@ -56,6 +58,20 @@ INSTANTIATE_TEST_SUITE_P(
                       GemmCase{64, 64, 64, true, false}, GemmCase{130, 96, 256, true, true},
                       GemmCase{17, 1024, 64, false, true}, GemmCase{5, 7, 4, true, true}),
     case_name);
+
+// Seeded random shapes next to the fixed list: odd M, N, K (the seed is logged by test_seed(),
+// each shape by SCOPED_TRACE and in expect_close's message).
+TEST(GemmRandom, SeededOddShapes) {
+  const uint32_t seed = test_seed();
+  std::mt19937 rng(seed);
+  std::uniform_int_distribution<int64_t> m(0, 99), n(0, 99), k(0, 199);
+  std::bernoulli_distribution coin(0.5);
+  for (int i = 0; i < 4; ++i) {
+    const GemmCase c{2 * m(rng) + 1, 2 * n(rng) + 1, 2 * k(rng) + 1, coin(rng), coin(rng)};
+    SCOPED_TRACE(case_name({c, 0}) + " seed " + std::to_string(seed));
+    run_case(c, seed + uint32_t(i) * 3);
+  }
+}
 
 TEST(GemmLarge, SplitsRowsAcrossBindings) {
   // X is 32868 x 1024 fp32 = 128.4 MiB > lavapipe's 128 MiB maxStorageBufferRange.

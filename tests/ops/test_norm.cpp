@@ -1,5 +1,8 @@
-// LayerNorm and row softmax vs the CPU reference on odd row counts and widths.
+// LayerNorm and row softmax vs the CPU reference on odd row counts and widths (a fixed list
+// and seeded random shapes).
 #include <gtest/gtest.h>
+
+#include <random>
 
 #include "ops/norm.h"
 #include "ops/ref/reference.h"
@@ -20,9 +23,7 @@ const auto kRowCases = ::testing::Values(RowCase{1, 1}, RowCase{1, 3}, RowCase{3
 
 class LayerNormT : public ::testing::TestWithParam<RowCase> {};
 
-TEST_P(LayerNormT, AffineAndPlainMatchReference) {
-  const auto [rows, C] = GetParam();
-  const uint32_t seed = test_seed();
+void check_layer_norm(int64_t rows, int64_t C, uint32_t seed) {
   Context& ctx = context();
   // An offset mean exercises the two-pass variance.
   auto xh = random_floats(rows * C, seed, 2.f, 6.f), wh = random_floats(C, seed + 1), bh = random_floats(C, seed + 2);
@@ -40,28 +41,10 @@ TEST_P(LayerNormT, AffineAndPlainMatchReference) {
   EXPECT_EQ(y.corrupted_guards() + y2.corrupted_guards(), 0u);
 }
 
-TEST_P(LayerNormT, InPlace) {
-  const auto [rows, C] = GetParam();
-  Context& ctx = context();
-  auto xh = random_floats(rows * C, test_seed());
-  GuardedTensor x(ctx, {rows, C}, &xh);
-  Recorder rec(ctx);
-  ops::layer_norm(rec, x, nullptr, nullptr, 1e-5f, x);
-  rec.run();
-  std::vector<float> want(rows * C);
-  ref::layer_norm(xh, {}, {}, rows, C, 1e-5f, want);
-  expect_close(x.to_host(), want, 2e-5, 1e-11, "in place");
-}
-
-INSTANTIATE_TEST_SUITE_P(Shapes, LayerNormT, kRowCases, row_name);
-
-class SoftmaxT : public ::testing::TestWithParam<RowCase> {};
-
-TEST_P(SoftmaxT, MatchesReference) {
-  const auto [rows, C] = GetParam();
+void check_softmax(int64_t rows, int64_t C, uint32_t seed) {
   Context& ctx = context();
   // Large logits: without max-subtraction exp() would overflow.
-  auto xh = random_floats(rows * C, test_seed(), -60.f, 60.f);
+  auto xh = random_floats(rows * C, seed, -60.f, 60.f);
   GuardedTensor x(ctx, {rows, C}, &xh), y(ctx, {rows, C});
   Recorder rec(ctx);
   ops::softmax(rec, x, 1.5f, y);
@@ -77,6 +60,60 @@ TEST_P(SoftmaxT, MatchesReference) {
     EXPECT_NEAR(s, 1.0, 1e-5) << "row " << r;
   }
   EXPECT_EQ(y.corrupted_guards(), 0u);
+}
+
+// Seeded random shapes next to the fixed lists: odd row counts and widths (the seed is logged
+// by test_seed(), each shape by SCOPED_TRACE).
+std::vector<RowCase> random_row_cases(uint32_t seed, int count) {
+  std::mt19937 rng(seed);
+  std::uniform_int_distribution<int64_t> rows(0, 99), width(0, 699);
+  std::vector<RowCase> out;
+  for (int i = 0; i < count; ++i) out.push_back({2 * rows(rng) + 1, 2 * width(rng) + 1});
+  return out;
+}
+
+TEST_P(LayerNormT, AffineAndPlainMatchReference) {
+  const auto [rows, C] = GetParam();
+  check_layer_norm(rows, C, test_seed());
+}
+
+TEST_P(LayerNormT, InPlace) {
+  const auto [rows, C] = GetParam();
+  Context& ctx = context();
+  auto xh = random_floats(rows * C, test_seed());
+  GuardedTensor x(ctx, {rows, C}, &xh);
+  Recorder rec(ctx);
+  ops::layer_norm(rec, x, nullptr, nullptr, 1e-5f, x);
+  rec.run();
+  std::vector<float> want(rows * C);
+  ref::layer_norm(xh, {}, {}, rows, C, 1e-5f, want);
+  expect_close(x.to_host(), want, 2e-5, 1e-11, "in place");
+  EXPECT_EQ(x.corrupted_guards(), 0u) << "write outside the tensor";
+}
+
+TEST(LayerNormRandom, SeededOddShapes) {
+  const uint32_t seed = test_seed();
+  for (const auto& c : random_row_cases(seed, 4)) {
+    SCOPED_TRACE("LayerNorm " + std::to_string(c.rows) + "x" + std::to_string(c.C) + " seed " + std::to_string(seed));
+    check_layer_norm(c.rows, c.C, seed + uint32_t(c.rows * 7919 + c.C));
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(Shapes, LayerNormT, kRowCases, row_name);
+
+class SoftmaxT : public ::testing::TestWithParam<RowCase> {};
+
+TEST_P(SoftmaxT, MatchesReference) {
+  const auto [rows, C] = GetParam();
+  check_softmax(rows, C, test_seed());
+}
+
+TEST(SoftmaxRandom, SeededOddShapes) {
+  const uint32_t seed = test_seed();
+  for (const auto& c : random_row_cases(seed, 4)) {
+    SCOPED_TRACE("softmax " + std::to_string(c.rows) + "x" + std::to_string(c.C) + " seed " + std::to_string(seed));
+    check_softmax(c.rows, c.C, seed + uint32_t(c.rows * 7919 + c.C));
+  }
 }
 
 INSTANTIATE_TEST_SUITE_P(Shapes, SoftmaxT, kRowCases, row_name);

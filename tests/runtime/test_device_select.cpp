@@ -72,5 +72,22 @@ TEST(DeviceCapsQuery, RealDeviceReportsSaneLimits) {
   EXPECT_TRUE(context().instance().validation_enabled() || !validation_requested());
 }
 
+// VkResult names in error messages: the debug-layer and permission codes by name, and an
+// unknown code still says which one it was.
+TEST(VkCheck, ResultNamesIncludeLayerCodesAndUnknownNumbers) {
+  EXPECT_EQ(vk_result_name(VK_ERROR_VALIDATION_FAILED_EXT), "VK_ERROR_VALIDATION_FAILED_EXT");
+  EXPECT_EQ(vk_result_name(VK_ERROR_NOT_PERMITTED_KHR), "VK_ERROR_NOT_PERMITTED_KHR");
+  EXPECT_EQ(vk_result_name(VkResult(-1234567)), "VkResult(-1234567)");
+  try {
+    vk_check(VK_ERROR_DEVICE_LOST, "vkQueueSubmit(queue, 1, &si, fence)");
+    FAIL() << "vk_check did not throw";
+  } catch (const VulkanError& e) {
+    EXPECT_EQ(e.result(), VK_ERROR_DEVICE_LOST);
+    const std::string msg = e.what();
+    EXPECT_NE(msg.find("vkQueueSubmit failed: VK_ERROR_DEVICE_LOST ("), std::string::npos) << msg;
+    EXPECT_NE(msg.find("test_device_select.cpp:"), std::string::npos) << msg;
+  }
+}
+
 }  // namespace
 }  // namespace vge::test

@@ -1,7 +1,12 @@
 // The sub-allocator: tensors share blocks, freed ranges coalesce, the budget is
-// enforced with a clear out-of-memory error, and copies round-trip.
+// enforced with a clear out-of-memory error, and copies round-trip (directly on UMA, and
+// through staging buffers with VGGT_EDGE_FORCE_STAGING=1, as on a discrete GPU).
 #include <gtest/gtest.h>
 
+#include <cstdlib>
+#include <memory>
+
+#include "ops/elementwise.h"
 #include "runtime/vk_check.h"
 #include "support/gpu_fixture.h"
 
@@ -59,6 +64,57 @@ TEST(Memory, UploadDownloadRoundTrip) {
   Tensor t = Tensor::from_host(ctx, {12345}, data.data(), "t");
   EXPECT_EQ(t.to_host(ctx), data);
   EXPECT_THROW(t.upload(ctx, data.data(), 4), Error);
+}
+
+// A context of its own whose allocator never maps memory: every host copy is staged.
+std::unique_ptr<Context> staging_context() {
+  ::setenv("VGGT_EDGE_FORCE_STAGING", "1", 1);
+  std::unique_ptr<Context> ctx;
+  try {
+    ctx = std::make_unique<Context>();
+  } catch (...) {
+    ::unsetenv("VGGT_EDGE_FORCE_STAGING");
+    throw;
+  }
+  ::unsetenv("VGGT_EDGE_FORCE_STAGING");
+  return ctx;
+}
+
+TEST(MemoryStaging, UploadDispatchDownload) {
+  const uint32_t seed = test_seed();
+  auto ctx = staging_context();
+  ASSERT_FALSE(ctx->allocator().host_visible());
+  const int64_t n = 100003;  // many workgroups, not a multiple of anything
+  auto ah = random_floats(n, seed), bh = random_floats(n, seed + 1);
+  {
+    Tensor a = Tensor::from_host(*ctx, {n}, ah.data(), "a"), b = Tensor::from_host(*ctx, {n}, bh.data(), "b");
+    Tensor y(*ctx, {n}, DType::F32, "y");
+    ASSERT_EQ(a.view().span.host, nullptr) << "the staging path was not taken";
+    Recorder rec(*ctx);
+    ops::add(rec, a, b, y);  // reads the uploads (transfer write -> shader read)
+    rec.run();
+    std::vector<float> want(n);
+    for (int64_t i = 0; i < n; ++i) want[i] = ah[i] + bh[i];
+    EXPECT_EQ(y.to_host(*ctx), want) << "seed " << seed;  // reads the dispatch's writes (shader write -> transfer read)
+    // Overwrite an input the dispatch read, dispatch again, download: the second round sees the new data.
+    a.upload(*ctx, bh.data(), size_t(n) * 4);
+    ops::mul(rec, a, b, y);
+    rec.run();
+    for (int64_t i = 0; i < n; ++i) want[i] = bh[i] * bh[i];
+    EXPECT_EQ(y.to_host(*ctx), want) << "seed " << seed;
+  }
+  EXPECT_EQ(ctx->validation_messages(), 0);
+}
+
+TEST(MemoryStaging, RoundTripSpansSeveralStagingChunks) {
+  const uint32_t seed = test_seed();
+  auto ctx = staging_context();
+  const int64_t n = (64 << 20) / 4 + 12345;  // staging copies go in 64 MiB chunks: two of them
+  auto data = random_floats(n, seed);
+  {
+    Tensor t = Tensor::from_host(*ctx, {n}, data.data(), "t");
+    EXPECT_EQ(t.to_host(*ctx), data) << "seed " << seed;
+  }
 }
 
 TEST(Memory, PeakTracksLiveBytes) {

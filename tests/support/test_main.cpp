@@ -19,14 +19,13 @@ namespace {
 // Tests whose run produced validation messages; any makes the binary fail.
 std::vector<std::string> g_validation_failures;
 
+// Counts the messages of every Vulkan instance of the process, not only the shared test
+// context's: a Context a test (or the code under test, e.g. DinoEmbedder) creates itself counts too.
 class ValidationListener : public ::testing::EmptyTestEventListener {
   int before_ = 0;
-  void OnTestStart(const ::testing::TestInfo&) override {
-    before_ = vge::test::has_context() ? vge::test::context().validation_messages() : 0;
-  }
+  void OnTestStart(const ::testing::TestInfo&) override { before_ = vge::Instance::process_validation_messages(); }
   void OnTestEnd(const ::testing::TestInfo& info) override {
-    if (!vge::test::has_context()) return;
-    const int now = vge::test::context().validation_messages();
+    const int now = vge::Instance::process_validation_messages();
     if (now != before_) {
       std::string name = std::string(info.test_suite_name()) + "." + info.name();
       std::printf("[vggt-edge] FAILED: %d Vulkan validation message(s) during %s (printed above)\n",

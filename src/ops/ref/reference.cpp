@@ -1,5 +1,7 @@
 #include "ops/ref/reference.h"
 
+#include <Eigen/Dense>
+
 #include <algorithm>
 #include <cmath>
 
@@ -8,44 +10,58 @@ namespace vge::ref {
 float gelu(float x) { return float(0.5 * double(x) * (1.0 + std::erf(double(x) / std::sqrt(2.0)))); }
 float sigmoid(float x) { return float(1.0 / (1.0 + std::exp(-double(x)))); }
 
+namespace {
+// Row-major views of the flat spans (PyTorch's layout).
+using MatF = Eigen::Matrix<float, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
+using MatD = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
+using RowF = Eigen::Matrix<float, 1, Eigen::Dynamic>;
+using RowD = Eigen::Array<double, 1, Eigen::Dynamic>;
+}  // namespace
+
 void linear(std::span<const float> x, std::span<const float> w, std::span<const float> bias,
             int64_t M, int64_t N, int64_t K, std::span<float> y, bool gelu_after) {
-  for (int64_t m = 0; m < M; ++m)
-    for (int64_t n = 0; n < N; ++n) {
-      double s = bias.empty() ? 0.0 : bias[n];
-      const float* xr = x.data() + m * K;
-      const float* wr = w.data() + n * K;
-      for (int64_t k = 0; k < K; ++k) s += double(xr[k]) * wr[k];
-      y[m * N + n] = gelu_after ? gelu(float(s)) : float(s);
-    }
+  const Eigen::Map<const MatF> X(x.data(), M, K), W(w.data(), N, K);
+  Eigen::Map<MatF> Y(y.data(), M, N);
+  const MatD Wd = W.cast<double>();
+  // Blocks of rows bound the double copy of X (the split-binding test has M ≈ 33k, K = 1024).
+  constexpr int64_t kRows = 1024;
+  for (int64_t m0 = 0; m0 < M; m0 += kRows) {
+    const int64_t rows = std::min(kRows, M - m0);
+    MatD acc = X.middleRows(m0, rows).cast<double>() * Wd.transpose();
+    if (!bias.empty()) acc.rowwise() += Eigen::Map<const RowF>(bias.data(), N).cast<double>();
+    if (gelu_after)
+      Y.middleRows(m0, rows) = acc.unaryExpr([](double v) { return gelu(float(v)); });
+    else
+      Y.middleRows(m0, rows) = acc.cast<float>();
+  }
 }
 
 void layer_norm(std::span<const float> x, std::span<const float> weight, std::span<const float> bias,
                 int64_t rows, int64_t C, float eps, std::span<float> y) {
+  if (C == 0) return;
+  const Eigen::Map<const MatF> X(x.data(), rows, C);
+  Eigen::Map<MatF> Y(y.data(), rows, C);
   for (int64_t r = 0; r < rows; ++r) {
-    const float* xr = x.data() + r * C;
-    double mean = 0, var = 0;
-    for (int64_t c = 0; c < C; ++c) mean += xr[c];
-    mean /= double(C);
-    for (int64_t c = 0; c < C; ++c) var += (xr[c] - mean) * (xr[c] - mean);
-    var /= double(C);
-    const double rstd = 1.0 / std::sqrt(var + eps);
-    for (int64_t c = 0; c < C; ++c) {
-      double t = (xr[c] - mean) * rstd;
-      if (!weight.empty()) t = t * weight[c] + bias[c];
-      y[r * C + c] = float(t);
-    }
+    const RowD row = X.row(r).cast<double>().array();
+    const double mean = row.mean();
+    const RowD centered = row - mean;
+    const double var = centered.square().mean();  // biased, as nn.LayerNorm
+    RowD t = centered / std::sqrt(var + double(eps));
+    if (!weight.empty())
+      t = t * Eigen::Map<const RowF>(weight.data(), C).cast<double>().array() +
+          Eigen::Map<const RowF>(bias.data(), C).cast<double>().array();
+    Y.row(r) = t.matrix().cast<float>();
   }
 }
 
 void softmax(std::span<const float> x, int64_t rows, int64_t C, float scale, std::span<float> y) {
+  if (C == 0) return;
+  const Eigen::Map<const MatF> X(x.data(), rows, C);
+  Eigen::Map<MatF> Y(y.data(), rows, C);
   for (int64_t r = 0; r < rows; ++r) {
-    const float* xr = x.data() + r * C;
-    double m = -INFINITY;
-    for (int64_t c = 0; c < C; ++c) m = std::max(m, double(xr[c]) * scale);
-    double s = 0;
-    for (int64_t c = 0; c < C; ++c) s += std::exp(double(xr[c]) * scale - m);
-    for (int64_t c = 0; c < C; ++c) y[r * C + c] = float(std::exp(double(xr[c]) * scale - m) / s);
+    const RowD z = X.row(r).cast<double>().array() * double(scale);
+    const RowD e = (z - z.maxCoeff()).exp();  // max-subtracted: no overflow
+    Y.row(r) = (e / e.sum()).matrix().cast<float>();
   }
 }
 

@@ -1,7 +1,9 @@
 #pragma once
-// Plain CPU references (Eigen, fp32 unless noted) of every op: what the tests,
-// `vggt-edge selfcheck` and the benchmarks compare the shaders against. Written
-// for clarity, not speed: each is the PyTorch definition, nothing more.
+// Plain CPU references of every op: what the tests, `vggt-edge selfcheck` and the
+// benchmarks compare the shaders against. Written for clarity, not speed: each is the
+// PyTorch definition, nothing more. linear, layer_norm and softmax are Eigen expressions
+// over Eigen::Map views of the inputs, computed in double and rounded to fp32 once at
+// the end; the others are plain loops with the precision each comment states.
 #include <cstdint>
 #include <span>
 #include <vector>
