@@ -17,7 +17,7 @@ function(vge_add_test name)
 endfunction()
 
 vge_add_test(test_runtime runtime/test_device_select.cpp runtime/test_memory.cpp runtime/test_recorder.cpp)
-vge_add_test(test_ops ops/test_elementwise.cpp ops/test_norm.cpp ops/test_gemm.cpp ops/test_gemm_weights.cpp ops/test_attention.cpp ops/test_tokens.cpp ops/test_conv.cpp
+vge_add_test(test_ops ops/test_elementwise.cpp ops/test_norm.cpp ops/test_gemm.cpp ops/test_gemm_weights.cpp ops/test_gemm_f16.cpp ops/test_attention.cpp ops/test_tokens.cpp ops/test_conv.cpp
          ops/test_track_sampling.cpp)
 target_link_libraries(test_ops PRIVATE vge_ops vge_ops_ref vge_quant)
 target_link_libraries(test_runtime PRIVATE vge_ops)
@@ -67,9 +67,9 @@ vge_add_test(test_select select/test_sampling.cpp select/test_kmeans.cpp select/
              select/test_frames.cpp select/test_select.cpp ops/test_kcenter.cpp)
 target_link_libraries(test_select PRIVATE vge_select)
 # --- model issue tests ---
-vge_add_test(test_preprocess io/test_preprocess.cpp)
+vge_add_test(test_preprocess io/test_preprocess.cpp io/test_image_transform.cpp)
 target_link_libraries(test_preprocess PRIVATE vge_io)
-vge_add_test(test_model_forward model/test_forward_tiny_a.cpp model/test_geometry.cpp
+vge_add_test(test_model_forward model/test_forward_tiny_a.cpp model/test_geometry.cpp model/test_residency.cpp
              model/test_track_head_tiny_a.cpp)
 vge_add_test(test_infer_cli model/test_infer_cli.cpp model/test_infer_track_cli.cpp)
 target_link_libraries(test_infer_cli PRIVATE vge_io)

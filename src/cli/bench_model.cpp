@@ -18,6 +18,8 @@
 #include "model/checkpoint_spec.h"
 #include "model/checkpoint_validate.h"
 #include "model/config.h"
+#include "model/residency.h"
+#include "model/residency_json.h"
 #include "model/vggt.h"
 #include "runtime/context.h"
 #include "runtime/vk_check.h"
@@ -43,9 +45,10 @@ void bench_model(const ModelArgs& a) {
   model::require_valid_checkpoint(*file, model::checkpoint_spec(cfg), heads);
   Context ctx;
   model::Weights weights(ctx, file);
-  if (a.residency == "stream") weights.set_streaming(true);
-  else if (a.residency == "resident") weights.set_streaming(false);
-  else if (a.residency != "auto") throw Error("--weights-residency: auto, stream or resident");
+  // Before the images are allocated: the dry run counts its own.
+  const model::ResidencyDecision residency =
+      model::apply_residency(a.residency, weights, cfg, heads, a.frames, H, W, a.queries);
+  if (!a.json && isatty(fileno(stderr))) std::fprintf(stderr, "weights %s\n", residency.reason.c_str());
   auto img = random_floats(size_t(a.frames * 3 * H * W), 5, 0.f, 1.f);
   Tensor images = Tensor::from_host(ctx, {a.frames, 3, H, W}, img.data(), "images");
   model::Vggt vggt(weights, cfg, heads);
@@ -70,6 +73,7 @@ void bench_model(const ModelArgs& a) {
   for (auto& [name, s] : out.stage_seconds) stages[name] = s;
   nlohmann::json j{{"op", "model"}, {"config", cfg.name}, {"frames", a.frames}, {"width", W}, {"height", H},
                    {"heads", heads.to_string()}, {"device", ctx.caps().name}, {"weights_streamed", weights.streaming()},
+                   {"residency", model::residency_json(a.residency, residency)},
                    {"memory_only", a.memory_only}, {"seconds", total}, {"stages", stages}, {"peak_device_bytes", mem.peak_in_use},
                    {"peak_device_reserved_bytes", mem.peak_reserved}, {"peak_host_rss_bytes", uint64_t(ru.ru_maxrss) * 1024}};
   if (a.json) {
@@ -80,6 +84,7 @@ void bench_model(const ModelArgs& a) {
               (long long)W, (long long)H, heads.to_string().c_str(), ctx.caps().name.c_str(),
               weights.streaming() ? "streamed per module" : "resident",
               a.memory_only ? " — memory only: nothing executed, the times are not the model's" : "");
+  std::printf("  weights %s\n", residency.reason.c_str());
   for (auto& [name, s] : out.stage_seconds) std::printf("  %-12s %8.2f s\n", name.c_str(), s);
   std::printf("  %-12s %8.2f s\n", "total", total);
   std::printf("  peak device memory %s (reserved %s), peak host RSS %.2f GiB\n", format_bytes(mem.peak_in_use).c_str(),

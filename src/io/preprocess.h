@@ -15,11 +15,21 @@ namespace vge::io {
 enum class PreprocessMode { Crop, Pad };
 PreprocessMode parse_preprocess_mode(const std::string& s);  // "crop" | "pad"
 
-// Original pixel (x, y) ↦ model pixel (x * scale_x + offset_x, y * scale_y + offset_y).
+struct PixelXY {
+  double x = 0, y = 0;
+};
+
+// Original pixel (x, y) ↦ model pixel (x * scale_x + offset_x, y * scale_y + offset_y): the
+// resize, then the crop (negative offset) or padding (positive offset). No half-pixel shift:
+// the convention every vggt-edge reader and writer shares. to_original is its inverse, the
+// one place model pixels (principal points, tracks) are mapped back to the original image.
 struct ImageTransform {
   int original_width = 0, original_height = 0;
   int resized_width = 0, resized_height = 0;
   double scale_x = 1, scale_y = 1, offset_x = 0, offset_y = 0;
+
+  PixelXY to_model(double x, double y) const { return {x * scale_x + offset_x, y * scale_y + offset_y}; }
+  PixelXY to_original(double x, double y) const { return {(x - offset_x) / scale_x, (y - offset_y) / scale_y}; }
 };
 
 struct ImageBatch {

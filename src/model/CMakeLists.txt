@@ -15,6 +15,7 @@ target_link_libraries(vge_model_io PUBLIC vge_io vge_quant PRIVATE nlohmann_json
 # (layers/, aggregator, heads/, vggt). (Lead's section.)
 add_library(vge_model STATIC
   weights.cpp
+  residency.cpp
   capture.cpp
   layers/block.cpp
   layers/pos_embed.cpp

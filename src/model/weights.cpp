@@ -1,5 +1,6 @@
 #include "model/weights.h"
 
+#include <algorithm>
 #include <cstring>
 
 #include "runtime/vk_check.h"
@@ -30,7 +31,9 @@ const ops::GemmWeight& Weights::gemm(const std::string& name, quant::GemmLayout 
     if (q->layout != layout)
       throw Error(path + ": " + name + ": quantised in the " + quant::layout_name(q->layout) + " order, but the model "
                   "multiplies it in the " + quant::layout_name(layout) + " order");
-    if (q->scheme == quant::Scheme::Int8) {
+    if (placeholders_) {
+      t = placeholder_gemm(name, layout);
+    } else if (q->scheme == quant::Scheme::Int8) {
       const auto qb = file_->data(quant::q8_name(name));
       const auto scale = file_->to_f32(quant::scale_name(name));
       const auto mean = q->has_mean ? file_->to_f32(quant::mean_name(name)) : std::vector<float>{};
@@ -51,11 +54,57 @@ const ops::GemmWeight& Weights::gemm(const std::string& name, quant::GemmLayout 
     if (s.size() != 2 && s.size() != 4)
       throw Error(path + ": " + name + ": got " + shape_string(s) + ", expected a 2-D or 4-D weight");
     const Shape g = quant::gemm_shape(s, layout);
-    const auto w = quant::to_gemm_order(file_->to_f32(name), s, layout);
-    t = ops::upload_weight_f32(ctx_, w.data(), g[0], g[1], name);
-    file_->drop_pages(name);
+    if (placeholders_) {
+      t = placeholder_gemm(name, layout);
+    } else {
+      const auto w = quant::to_gemm_order(file_->to_f32(name), s, layout);
+      t = ops::upload_weight_f32(ctx_, w.data(), g[0], g[1], name);
+      file_->drop_pages(name);
+    }
   }
+  note_upload(name, t.weight.device_bytes());
   return gemm_cache_.emplace(name, std::move(t)).first->second.weight;
+}
+
+// The device tensors of a GEMM weight, allocated but not read from the file: the first weight of
+// each kind is uploaded from zeros by ops (the device's order, padding and packing), the others
+// allocate tensors of that one's shapes.
+ops::GemmWeightTensors Weights::placeholder_gemm(const std::string& name, quant::GemmLayout layout) {
+  const auto q = quant::find_quantized(*file_, name);
+  const Shape g = q ? Shape{q->N, q->K} : quant::gemm_shape(shape(name), layout);
+  const std::string key = std::string(q ? quant::scheme_name(q->scheme) : "f32") + " " + shape_string(g) + " g" +
+                          std::to_string(q ? q->group : 0) + (q && q->has_mean ? " mean" : "");
+  const int64_t N = g[0], K = g[1];
+  ops::GemmWeightTensors t;
+  if (auto it = placeholder_templates_.find(key); it != placeholder_templates_.end()) {
+    const PlaceholderTemplate& p = it->second;
+    t.weight = p.weight;
+    const auto alloc = [&](const TensorLayout& l, bool present, Tensor& dst, BufferSpan& span, const std::string& n) {
+      if (!present) return;
+      dst = Tensor(ctx_, l.shape, l.dtype, n);
+      span = dst.view().span;
+    };
+    alloc(p.data, true, t.data, t.weight.data, name);
+    alloc(p.channel, p.weight.channel.size != 0, t.channel, t.weight.channel, name + ".scale");
+    alloc(p.groups, p.weight.groups.size != 0, t.groups, t.weight.groups, name + ".groups");
+    return t;
+  }
+  if (q && q->scheme == quant::Scheme::Int8) {
+    const std::vector<int8_t> qb(size_t(N * K), 0);
+    const std::vector<float> scale(size_t(N), 0.f), mean(q->has_mean ? size_t(N) : 0, 0.f);
+    t = ops::upload_weight_i8(ctx_, qb.data(), scale.data(), q->has_mean ? mean.data() : nullptr, N, K, name);
+  } else if (q) {
+    const int64_t n_groups = (K + q->group - 1) / q->group;
+    const std::vector<uint8_t> qb(size_t(N * ((K + 1) / 2)), 0);
+    const std::vector<uint32_t> groups(size_t(N * n_groups), 0u);
+    t = ops::upload_weight_i4(ctx_, qb.data(), groups.data(), N, K, q->group, name);
+  } else {
+    const std::vector<float> w(size_t(N * K), 0.f);
+    t = ops::upload_weight_f32(ctx_, w.data(), N, K, name);
+  }
+  placeholder_templates_[key] = {t.weight, {t.data.shape(), t.data.dtype()}, {t.channel.shape(), t.channel.dtype()},
+                                 {t.groups.shape(), t.groups.dtype()}};
+  return t;
 }
 
 const Tensor& Weights::get(const std::string& name, const Shape& expected) {
@@ -65,15 +114,18 @@ const Tensor& Weights::get(const std::string& name, const Shape& expected) {
     throw Error(file_->path().string() + ": " + name + ": got " + shape_string(s) + ", expected " +
                 shape_string(expected));
   Tensor t(ctx_, s, DType::F32, name);
+  note_upload(name, t.bytes());
   const auto& info = file_->info(name);
-  if (info.dtype == DType::F32) {
+  if (placeholders_) {
+    // allocated, left as it is
+  } else if (info.dtype == DType::F32) {
     auto bytes = file_->data(name);
     t.upload(ctx_, bytes.data(), bytes.size());  // one copy: from the mmap into device memory
   } else {
     auto f = file_->to_f32(name);
     t.upload(ctx_, f.data(), f.size() * 4);
   }
-  file_->drop_pages(name);  // the mapping's pages are not needed once uploaded (host RSS)
+  if (!placeholders_) file_->drop_pages(name);  // the mapping's pages are not needed once uploaded (host RSS)
   return cache_.emplace(name, std::move(t)).first->second;
 }
 
@@ -85,14 +137,34 @@ std::vector<float> Weights::host(const std::string& name) const {
 const Tensor& Weights::derived(const std::string& key, Shape shape, const std::vector<float>& values) {
   if (auto it = cache_.find(key); it != cache_.end()) return it->second;
   if (int64_t(values.size()) != numel(shape)) throw Error("derived tensor " + key + ": size mismatch");
-  return cache_.emplace(key, Tensor::from_host(ctx_, std::move(shape), values.data(), key)).first->second;
+  Tensor t = Tensor::from_host(ctx_, std::move(shape), values.data(), key);
+  note_upload(key, t.bytes());
+  return cache_.emplace(key, std::move(t)).first->second;
+}
+
+void Weights::note_upload(const std::string& name, uint64_t bytes) {
+  if (loaded_.emplace(name, bytes).second) loaded_bytes_ += bytes;
+  held_bytes_ += bytes;
+  max_held_bytes_ = std::max(max_held_bytes_, held_bytes_);
 }
 
 void Weights::release(const std::string& prefix) {
-  for (auto it = cache_.begin(); it != cache_.end();)
-    it = it->first.rfind(prefix, 0) == 0 ? cache_.erase(it) : std::next(it);
-  for (auto it = gemm_cache_.begin(); it != gemm_cache_.end();)
-    it = it->first.rfind(prefix, 0) == 0 ? gemm_cache_.erase(it) : std::next(it);
+  for (auto it = cache_.begin(); it != cache_.end();) {
+    if (it->first.rfind(prefix, 0) != 0) {
+      ++it;
+      continue;
+    }
+    held_bytes_ -= it->second.bytes();
+    it = cache_.erase(it);
+  }
+  for (auto it = gemm_cache_.begin(); it != gemm_cache_.end();) {
+    if (it->first.rfind(prefix, 0) != 0) {
+      ++it;
+      continue;
+    }
+    held_bytes_ -= it->second.weight.device_bytes();
+    it = gemm_cache_.erase(it);
+  }
 }
 
 size_t Weights::device_bytes() const {

@@ -57,6 +57,16 @@ class Weights {
   }
   size_t device_bytes() const;
   const io::SafetensorsFile& file() const { return *file_; }
+  const std::shared_ptr<const io::SafetensorsFile>& file_ptr() const { return file_; }
+
+  // Placeholders (for a memory-only dry run, model/residency.h): device tensors are
+  // allocated exactly as by a real upload, but the checkpoint's bytes are not read (zeros
+  // are uploaded). host() still reads the file (small tensors prepared on the host).
+  void set_placeholders(bool on) { placeholders_ = on; }
+  // Device bytes of every distinct tensor uploaded so far (what holding them all resident
+  // takes), and the most held at once (streamed: the largest module).
+  uint64_t loaded_bytes() const { return loaded_bytes_; }
+  uint64_t max_held_bytes() const { return max_held_bytes_; }
 
  private:
   Context& ctx_;
@@ -64,6 +74,22 @@ class Weights {
   std::map<std::string, Tensor> cache_;
   std::map<std::string, ops::GemmWeightTensors> gemm_cache_;
   bool streaming_ = false;
+  bool placeholders_ = false;
+  std::map<std::string, uint64_t> loaded_;  // name -> device bytes, every tensor ever uploaded
+  // Placeholders: the device layout of one uploaded GEMM weight per (format, N, K, ...), so the
+  // others of that kind are allocated like it without building zeros in the device's order.
+  struct TensorLayout {
+    Shape shape;
+    DType dtype = DType::F32;
+  };
+  struct PlaceholderTemplate {
+    ops::GemmWeight weight;  // its spans are not used
+    TensorLayout data, channel, groups;
+  };
+  std::map<std::string, PlaceholderTemplate> placeholder_templates_;
+  ops::GemmWeightTensors placeholder_gemm(const std::string& name, quant::GemmLayout layout);
+  uint64_t loaded_bytes_ = 0, held_bytes_ = 0, max_held_bytes_ = 0;
+  void note_upload(const std::string& name, uint64_t bytes);
 };
 
 }  // namespace vge::model

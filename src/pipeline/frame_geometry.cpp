@@ -8,8 +8,9 @@
 namespace vge::pipeline {
 
 io::PinholeIntrinsics intrinsics_in_original_pixels(const Eigen::Matrix3d& K, const io::ImageTransform& t) {
-  return {K(0, 0) / t.scale_x, K(1, 1) / t.scale_y, (K(0, 2) - t.offset_x) / t.scale_x,
-          (K(1, 2) - t.offset_y) / t.scale_y};
+  // Focal lengths only scale; the principal point is a pixel position.
+  const io::PixelXY c = t.to_original(K(0, 2), K(1, 2));
+  return {K(0, 0) / t.scale_x, K(1, 1) / t.scale_y, c.x, c.y};
 }
 
 std::vector<FrameGeometry> frame_geometry(const model::VggtOutputs& out, const io::ImageBatch& batch,
@@ -33,11 +34,11 @@ std::vector<FrameGeometry> frame_geometry(const model::VggtOutputs& out, const i
 }
 
 PixelRect content_rect(const io::ImageTransform& t, int64_t H, int64_t W) {
-  // The resized image occupies [offset, offset + resized) in model pixels (a negative
-  // offset is the part crop mode cut off).
+  // The original image's corners in model pixels: [offset, offset + resized) (a negative
+  // offset is the part crop mode cut off), clamped to the model image.
   auto clamp = [](double v, int64_t hi) { return std::clamp<int64_t>(int64_t(std::lround(v)), 0, hi); };
-  return {clamp(t.offset_x, W), clamp(t.offset_y, H), clamp(t.offset_x + t.resized_width, W),
-          clamp(t.offset_y + t.resized_height, H)};
+  const io::PixelXY a = t.to_model(0, 0), b = t.to_model(t.original_width, t.original_height);
+  return {clamp(a.x, W), clamp(a.y, H), clamp(b.x, W), clamp(b.y, H)};
 }
 
 }  // namespace vge::pipeline

@@ -2,9 +2,9 @@
 // The model's cameras, per chosen frame, in the coordinates users work in: the
 // intrinsics mapped from the model's H x W input back to the original image's pixels
 // through the preprocessing transform (io/preprocess.h ImageTransform), the pose as
-// camera-to-world (io/pose_conventions.h). The mapping follows the transform exactly
-// as written (x_model = x_orig * scale + offset, no half-pixel shift), the
-// convention every vggt-edge reader and writer shares.
+// camera-to-world (io/pose_conventions.h). Pixels map back with
+// ImageTransform::to_original (x_orig = (x_model - offset) / scale, no half-pixel
+// shift), the convention every vggt-edge reader and writer shares.
 #include <optional>
 #include <string>
 #include <vector>

@@ -7,6 +7,8 @@
 #include <memory>
 
 #include "io/atomic_file.h"
+#include "model/residency.h"
+#include "model/residency_json.h"
 #include "pipeline/ground_truth_eval.h"
 #include "pipeline/staged_output_dir.h"
 #include "pipeline/vggt_run.h"
@@ -123,11 +125,14 @@ ReconstructResult run_stages(const ReconstructOptions& o, const ReconstructCallb
   clock.begin("inference");
   model::VggtOutputs out;
   bool streamed = false;
-  ctx.allocator().reset_peak();
+  model::ResidencyDecision residency;
   {
     model::Weights weights(ctx, file);
-    if (o.residency != "auto") weights.set_streaming(o.residency == "stream");
+    // auto: resident only when the weights and this batch's activations fit (a memory-only dry run).
+    residency = model::apply_residency(o.residency, weights, cfg, o.heads, batch.S, batch.H, batch.W, o.track_points);
+    if (cb.progress) cb.progress("inference", "weights " + residency.reason);
     streamed = weights.streaming();
+    ctx.allocator().reset_peak();  // after the dry run: the report's peak is the real run's
     const model::Progress progress = [&](const std::string& stage, int64_t done, int64_t total) {
       if (cb.progress) cb.progress("inference", stage + " " + std::to_string(done) + "/" + std::to_string(total));
     };
@@ -144,7 +149,7 @@ ReconstructResult run_stages(const ReconstructOptions& o, const ReconstructCallb
     out = run_vggt(weights, cfg, o.heads, batch, progress, o.heads.track ? &queries : nullptr);
   }
   const auto mem = ctx.allocator().stats();
-  clock.end(std::string("weights ") + (streamed ? "streamed per module" : "resident"));
+  clock.end("weights " + residency.reason);
   nlohmann::json model_stages = nlohmann::json::object();
   for (const auto& [name, s] : out.stage_seconds) model_stages[name] = s;
 
@@ -179,7 +184,8 @@ ReconstructResult run_stages(const ReconstructOptions& o, const ReconstructCallb
       {"input", o.input.string()},
       {"out", dir.final_path().string()},
       {"device", {{"name", caps.name}, {"type", caps.type}, {"driver", caps.driver_name + " " + caps.driver_info}}},
-      {"weights", {{"path", o.weights.string()}, {"found_by", o.weights_source}, {"streamed", streamed}}},
+      {"weights", {{"path", o.weights.string()}, {"found_by", o.weights_source}, {"streamed", streamed},
+                   {"residency", model::residency_json(o.residency, residency)}}},
       {"config", {{"name", cfg.name}, {"file", o.config.string()}, {"heads", o.heads.to_string()}}},
       {"selection", {{"strategy", o.frames.strategy}, {"k", choice.frames.size()}, {"n", choice.n},
                      {"source", choice.source_kind}, {"skipped_frames", choice.skipped}}},

@@ -39,18 +39,18 @@ io::PointCloud every_nth(const io::PointCloud& c, size_t max_points) {
 }
 
 // tracks.csv: one row per (query, frame), positions in the model's pixels and in the frame's
-// original pixels (x_orig = (x_model - offset) / scale, the transform every export shares).
+// original pixels (io::ImageTransform::to_original, the transform every export shares).
 std::string tracks_csv(const model::VggtOutputs& out, const std::vector<FrameGeometry>& frames) {
   std::string csv = "query,frame,name,x_model,y_model,x,y,visibility,confidence\n";
   char line[512];
   for (int64_t n = 0; n < out.N; ++n)
     for (int64_t s = 0; s < out.S; ++s) {
       const int64_t i = s * out.N + n;
-      const auto& t = frames[size_t(s)].transform;
       const double xm = out.track[size_t(2 * i)], ym = out.track[size_t(2 * i + 1)];
+      const io::PixelXY o = frames[size_t(s)].transform.to_original(xm, ym);
       std::snprintf(line, sizeof line, "%lld,%lld,%s,%.3f,%.3f,%.3f,%.3f,%.5f,%.5f\n", (long long)n,
                     (long long)frames[size_t(s)].index, frames[size_t(s)].export_name.c_str(), xm, ym,
-                    (xm - t.offset_x) / t.scale_x, (ym - t.offset_y) / t.scale_y, double(out.vis[size_t(i)]),
+                    o.x, o.y, double(out.vis[size_t(i)]),
                     double(out.conf[size_t(i)]));
       csv += line;
     }

@@ -5,6 +5,7 @@
 
 #include "io/safetensors.h"
 #include "model/config.h"
+#include "model/residency.h"
 #include "model/vggt.h"
 #include "runtime/context.h"
 #include "vggt_edge/error.h"
@@ -38,9 +39,8 @@ TimedRuns run_model(Context& ctx, const ModelRunOptions& o, const ProgressFn& pr
   const model::HeadSet heads = model::parse_heads(o.heads);
   auto file = std::make_shared<io::SafetensorsFile>(o.weights);
   model::Weights weights(ctx, file);
-  if (o.residency == "stream") weights.set_streaming(true);
-  else if (o.residency == "resident") weights.set_streaming(false);
-  else if (o.residency != "auto") throw Error("weights residency: auto, stream or resident");
+  const model::ResidencyDecision residency =
+      model::apply_residency(o.residency, weights, cfg, heads, o.frames, H, W, o.queries);
   const auto img = random_images(size_t(o.frames * 3 * H * W));
   Tensor images = Tensor::from_host(ctx, {o.frames, 3, H, W}, img.data(), "images");
   model::Vggt vggt(weights, cfg, heads);
@@ -49,7 +49,8 @@ TimedRuns run_model(Context& ctx, const ModelRunOptions& o, const ProgressFn& pr
 
   TimedRuns out;
   out.workload = {{"kind", "model"}, {"config", cfg.name}, {"weights", o.weights}, {"frames", o.frames},
-                  {"width", W}, {"height", H}, {"heads", heads.to_string()}};
+                  {"width", W}, {"height", H}, {"heads", heads.to_string()},
+                  {"weights_streamed", residency.stream}};
   for (int run = 0; run < o.warmup + o.repeats; ++run) {
     const bool timed = run >= o.warmup;
     const std::string label = timed ? "run " + std::to_string(run - o.warmup + 1) : "warm-up " + std::to_string(run + 1);

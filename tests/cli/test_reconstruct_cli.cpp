@@ -123,5 +123,22 @@ TEST(DemoCli, NeverReplacesAFolderThatIsNotADemo) {
   EXPECT_TRUE(fs::exists(tmp / "mine" / "keep.txt"));
 }
 
+// With VGGT_EDGE_VALIDATE=1 any validation message fails the run (exit 1, one stderr line),
+// even from a command that does not check itself. The layer's best-practices checks (enabled
+// through its VK_LAYER_ENABLES variable) report warnings on every run: a reliable trigger.
+TEST(ValidationCli, AnyValidationMessageMakesTheRunFail) {
+  ScratchDir tmp;
+  const auto r = run_cli(tmp, "bench kcenter --n 64 --dim 8 --k 3",
+                         "VGGT_EDGE_VALIDATE=1 VK_LAYER_ENABLES=VK_VALIDATION_FEATURE_ENABLE_BEST_PRACTICES_EXT");
+  if (r.err.find("vulkan validation") == std::string::npos)
+    GTEST_SKIP() << "this validation layer reports nothing with best practices on:\n" << r.err;
+  EXPECT_EQ(r.rc, 1) << r.err;
+  EXPECT_NE(r.err.find("vggt-edge: error: the Vulkan validation layer reported"), std::string::npos) << r.err;
+  // Without the extra checks the same run is clean and succeeds.
+  const auto clean = run_cli(tmp, "bench kcenter --n 64 --dim 8 --k 3", "VGGT_EDGE_VALIDATE=1");
+  EXPECT_EQ(clean.rc, 0) << clean.err;
+  expect_validation_silent(clean);
+}
+
 }  // namespace
 }  // namespace vge::test

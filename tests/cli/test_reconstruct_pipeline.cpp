@@ -44,6 +44,13 @@ TEST(ReconstructPipeline, TinyModelWritesEveryExportAndTheyParseBack) {
   EXPECT_TRUE(rep["timings_s"]["model"].contains("aggregator"));
   EXPECT_GT(rep["memory"]["peak_device_bytes"].get<uint64_t>(), 0u);
   EXPECT_GT(rep["memory"]["peak_host_rss_bytes"].get<uint64_t>(), 0u);
+  // --weights-residency auto: the tiny model and its activations fit, measured by the dry run.
+  const auto& res = rep["weights"]["residency"];
+  EXPECT_EQ(res["requested"], "auto");
+  EXPECT_FALSE(res["streamed"].get<bool>()) << res.dump();
+  EXPECT_TRUE(res["measured"].get<bool>()) << res.dump();
+  EXPECT_LE(res["needed_bytes"].get<uint64_t>(), res["budget_bytes"].get<uint64_t>());
+  EXPECT_FALSE(rep["weights"]["streamed"].get<bool>());
   EXPECT_FALSE(rep.contains("eval"));  // no ground truth beside these frames
   for (const auto& f : rep["files"]) EXPECT_TRUE(fs::exists(out / f.get<std::string>())) << f;
 

@@ -162,8 +162,8 @@ TEST(FrameGeometry, IntrinsicsMapBackThroughCropAndPad) {
   const Eigen::Vector3d X(0.3, -0.2, 2.0);
   const double u_model = K(0, 0) * X.x() / X.z() + K(0, 2), v_model = K(1, 1) * X.y() / X.z() + K(1, 2);
   const double u_orig = k.fx * X.x() / X.z() + k.cx, v_orig = k.fy * X.y() / X.z() + k.cy;
-  EXPECT_NEAR(u_orig * pad.scale_x + pad.offset_x, u_model, 1e-9);
-  EXPECT_NEAR(v_orig * pad.scale_y + pad.offset_y, v_model, 1e-9);
+  EXPECT_NEAR(pad.to_model(u_orig, v_orig).x, u_model, 1e-9);
+  EXPECT_NEAR(pad.to_model(u_orig, v_orig).y, v_model, 1e-9);
 }
 
 TEST(FrameGeometry, ContentRectLeavesOutThePadding) {
