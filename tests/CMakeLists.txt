@@ -23,6 +23,12 @@ target_link_libraries(test_ops PRIVATE vge_ops vge_ops_ref vge_quant)
 target_link_libraries(test_runtime PRIVATE vge_ops)
 
 # --- evaluation issue tests ---
+# The attention kernel's non-default tiles: an odd number of query rows per workgroup and key
+# blocks longer than the hand-unrolled 32 steps (the looped path real GPUs with 32+ lanes take).
+add_test(NAME AttentionTiles.OddRowsAndLongKeyBlocks COMMAND test_ops --gtest_filter=Shapes/AttentionT.*)
+set_tests_properties(AttentionTiles.OddRowsAndLongKeyBlocks PROPERTIES
+  ENVIRONMENT "VGGT_EDGE_VALIDATE=1;VGGT_EDGE_ATTN_ROWS=3;VGGT_EDGE_ATTN_KEYS=8")
+
 vge_add_test(test_eval_io io/test_pose_conventions.cpp io/test_trajectory_io.cpp io/test_trajectory_association.cpp
              io/test_dataset.cpp io/test_colmap.cpp io/test_ply.cpp io/test_depth_export.cpp)
 find_package(ZLIB REQUIRED)  # test_depth_export checks the PNG chunk CRC with zlib's crc32

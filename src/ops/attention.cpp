@@ -8,15 +8,23 @@
 namespace vge::ops {
 
 namespace {
-// Queries per workgroup: the register budget on llvmpipe (see bench attention);
-// VGGT_EDGE_ATTN_ROWS overrides it for experiments.
+// Queries per workgroup and keys per lane per block (`bench attention`, Mesa 22.3 llvmpipe,
+// 1374 tokens, 16×64): every K/V texel fetch is a call on llvmpipe, so more query rows per fetch
+// pay even though their registers spill — R = 4: 31, 8: 40, 16: 49, 32: 49 GFLOP/s; KT = 2
+// keys per lane gave nothing (47.5 at R = 16). VGGT_EDGE_ATTN_ROWS / VGGT_EDGE_ATTN_KEYS
+// override them for experiments.
+uint32_t env_or(const char* name, uint32_t fallback, uint32_t max) {
+  const char* env = std::getenv(name);
+  const int v = env ? std::atoi(env) : 0;
+  return v >= 1 && uint32_t(v) <= max ? uint32_t(v) : fallback;
+}
 uint32_t queries_per_group() {
-  static const uint32_t r = [] {
-    const char* env = std::getenv("VGGT_EDGE_ATTN_ROWS");
-    const int v = env ? std::atoi(env) : 0;
-    return v >= 1 && v <= 16 ? uint32_t(v) : 4u;  // 4: 19.7 GFLOP/s vs 17.1 (2), 16.0 (8) at 1374 tokens
-  }();
+  static const uint32_t r = env_or("VGGT_EDGE_ATTN_ROWS", 16, 64);
   return r;
+}
+uint32_t keys_per_lane() {
+  static const uint32_t k = env_or("VGGT_EDGE_ATTN_KEYS", 1, 8);
+  return k;
 }
 
 void check_rows(const HeadRows& r, const AttentionShape& s, int64_t tokens, const char* name, bool texel) {
@@ -49,7 +57,7 @@ void attention(Recorder& rec, const AttentionShape& s, const HeadRows& q, const 
   const Kernel& kern = ctx.kernel({"attention",
                                    {BindingKind::UniformTexel, BindingKind::UniformTexel, BindingKind::UniformTexel, BindingKind::Storage},
                                    sizeof(AttentionPush),
-                                   {S, queries_per_group(), uint32_t(s.head_dim)},
+                                   {S, queries_per_group(), uint32_t(s.head_dim), keys_per_lane()},
                                    S});
   const VkFormat f = VK_FORMAT_R32G32B32A32_SFLOAT;
   // The output binding is split (by batches, then by query rows) to stay within

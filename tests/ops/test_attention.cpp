@@ -42,7 +42,8 @@ TEST_P(AttentionT, MatchesMaterialisedSoftmax) {
 INSTANTIATE_TEST_SUITE_P(Shapes, AttentionT,
                          ::testing::Values(AttnCase{1, 1, 1, 16}, AttnCase{1, 3, 2, 16}, AttnCase{3, 17, 4, 16},
                                            AttnCase{2, 33, 2, 32}, AttnCase{1, 100, 3, 64}, AttnCase{2, 9, 1, 128},
-                                           AttnCase{1, 257, 2, 64}, AttnCase{4, 13, 4, 8}),
+                                           AttnCase{1, 257, 2, 64}, AttnCase{4, 13, 4, 8},
+                                           AttnCase{1, 41, 1, 256}),  // > 32 chunks: the looped path
                          attn_name);
 
 TEST(AttentionGlobal, TokensOfAllFramesAttendTogether) {
