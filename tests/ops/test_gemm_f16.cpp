@@ -13,6 +13,7 @@
 #include <cstdio>
 #include <cstdlib>
 
+#include "gemm_epilogue_cases.h"
 #include "ops/gemm.h"
 #include "ops/ref/reference.h"
 #include "quant/weight_quant.h"
@@ -21,8 +22,6 @@
 namespace vge::test {
 namespace {
 
-enum class Epi { Bias, BiasGelu, ResidualInPlace, BiasResidualGamma };
-
 struct ACase {
   ops::WeightFormat fmt;
   const char* kernel;  // VGGT_EDGE_GEMM_KERNEL
@@ -30,16 +29,6 @@ struct ACase {
   Epi epi;
   DType x = DType::F16, y = DType::F16;  // the residual is in y's dtype
 };
-
-const char* epi_name(Epi e) {
-  switch (e) {
-    case Epi::Bias: return "bias";
-    case Epi::BiasGelu: return "bias_gelu";
-    case Epi::ResidualInPlace: return "residual_gamma_inplace";
-    case Epi::BiasResidualGamma: return "bias_residual_gamma";
-  }
-  return "?";
-}
 
 std::string case_name(const ::testing::TestParamInfo<ACase>& p) {
   const auto& c = p.param;

@@ -9,6 +9,7 @@
 
 #include <cstdlib>
 
+#include "gemm_epilogue_cases.h"
 #include "ops/gemm.h"
 #include "ops/ref/reference.h"
 #include "quant/weight_quant.h"
@@ -16,8 +17,6 @@
 
 namespace vge::test {
 namespace {
-
-enum class Epi { Bias, BiasGelu, Relu, ResidualInPlace, BiasResidualGamma };
 
 struct WCase {
   ops::WeightFormat fmt;
@@ -27,17 +26,6 @@ struct WCase {
   int64_t group = 64;  // int4
   bool variant = true;  // int8: allow per-row means; int4: offsets; f32: prepared (vs plain view)
 };
-
-const char* epi_name(Epi e) {
-  switch (e) {
-    case Epi::Bias: return "bias";
-    case Epi::BiasGelu: return "bias_gelu";
-    case Epi::Relu: return "relu";
-    case Epi::ResidualInPlace: return "residual_inplace";
-    case Epi::BiasResidualGamma: return "bias_residual_gamma";
-  }
-  return "?";
-}
 
 std::string case_name(const ::testing::TestParamInfo<WCase>& p) {
   const auto& c = p.param;
