@@ -185,6 +185,7 @@ DeviceCaps query_device_caps(VkPhysicalDevice pd) {
           (p.deviceType == VK_PHYSICAL_DEVICE_TYPE_INTEGRATED_GPU ||
            p.deviceType == VK_PHYSICAL_DEVICE_TYPE_CPU || mem.memoryHeapCount == 1);
   c.max_memory_allocation_size = c.device_local_bytes;  // refined below when the device reports it
+  c.max_memory_allocation_count = p.limits.maxMemoryAllocationCount;
   if (v11) {
     VkPhysicalDeviceMaintenance3Properties m3{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_MAINTENANCE_3_PROPERTIES};
     VkPhysicalDeviceProperties2 p2{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_PROPERTIES_2};
@@ -210,6 +211,7 @@ nlohmann::json to_json(const DeviceCaps& c) {
       {"limits",
        {{"max_storage_buffer_range", c.max_storage_buffer_range},
         {"max_memory_allocation_size", c.max_memory_allocation_size},
+        {"max_memory_allocation_count", c.max_memory_allocation_count},
         {"max_push_constants_size", c.max_push_constants_size},
         {"max_compute_shared_memory", c.max_shared_memory},
         {"max_workgroup_invocations", c.max_workgroup_invocations},

@@ -29,6 +29,7 @@ struct DeviceCaps {
   // Limits.
   uint64_t max_storage_buffer_range = 0;
   uint64_t max_memory_allocation_size = 0;
+  uint32_t max_memory_allocation_count = 4096;  // live VkDeviceMemory objects (the spec's minimum)
   uint32_t max_push_constants_size = 0;
   uint32_t max_shared_memory = 0;
   uint32_t max_workgroup_invocations = 0;

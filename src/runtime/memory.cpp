@@ -71,6 +71,7 @@ Allocator::Allocator(VkDevice device, VkPhysicalDevice pd, const DeviceCaps& cap
   // allocation, returned to the driver when freed: with weights streamed block by
   // block, shared big blocks would otherwise stay pinned by a few small survivors.
   block_size_ = std::min<VkDeviceSize>(64ull << 20, max_allocation_);
+  max_allocations_ = caps.max_memory_allocation_count;
   dedicated_from_ = block_size_ / 4;
   stats_.budget = caps.device_local_bytes;
   if (const char* env = std::getenv("VGGT_EDGE_MEMORY_BUDGET_MB"))  // testing / sharing a GPU
@@ -136,6 +137,10 @@ uint32_t Allocator::create_block(VkDeviceSize bytes, const std::string& what) {
                             format_bytes(stats_.budget) + " are already reserved (" +
                             format_bytes(stats_.in_use) +
                             " by live tensors); use fewer frames, a smaller image, or quantized weights");
+  const auto live = std::count_if(blocks_.begin(), blocks_.end(), [](const auto& blk) { return blk != nullptr; });
+  if (uint64_t(live) >= max_allocations_)
+    throw OutOfDeviceMemory("device out of memory: " + what + " needs a new allocation, but " + std::to_string(live) +
+                            " are live, the device's maxMemoryAllocationCount");
   auto b = std::make_unique<Block>();
   b->size = bytes;
   VkMemoryAllocateInfo ai{VK_STRUCTURE_TYPE_MEMORY_ALLOCATE_INFO};

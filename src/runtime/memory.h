@@ -1,7 +1,9 @@
 #pragma once
-// Device memory in a few large blocks, sub-allocated (never one VkDeviceMemory
-// per tensor). Each block carries one VkBuffer over its whole range, so a
-// tensor is (block buffer, offset, size). On UMA devices (integrated GPUs,
+// Device memory in a few large blocks, sub-allocated: tensors under 16 MiB share
+// 64 MiB blocks; bigger ones get a dedicated block, returned to the driver when
+// freed (see the Allocator constructor for why), so live allocations stay far
+// below maxMemoryAllocationCount (checked). Each block carries one VkBuffer over
+// its whole range, so a tensor is (block buffer, offset, size). On UMA devices (integrated GPUs,
 // lavapipe) blocks are host-visible and persistently mapped: the host writes
 // tensors directly; elsewhere (or with VGGT_EDGE_FORCE_STAGING=1)
 // Context::upload/download go through staging.
@@ -103,6 +105,7 @@ class Allocator {
   VkDeviceSize block_size_ = 64ull << 20;
   VkDeviceSize dedicated_from_ = 16ull << 20;
   VkDeviceSize max_allocation_ = 0;
+  uint64_t max_allocations_ = 4096;  // maxMemoryAllocationCount
   VkBufferUsageFlags usage_ = 0;
   uint32_t memory_type_ = UINT32_MAX;
   bool host_visible_ = false;
