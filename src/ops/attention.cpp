@@ -18,9 +18,11 @@ uint32_t env_or(const char* name, uint32_t fallback, uint32_t max) {
   const int v = env ? std::atoi(env) : 0;
   return v >= 1 && uint32_t(v) <= max ? uint32_t(v) : fallback;
 }
-uint32_t queries_per_group() {
-  static const uint32_t r = env_or("VGGT_EDGE_ATTN_ROWS", 16, 64);
-  return r;
+// 16 rows suit llvmpipe (above); GPUs keep registers for occupancy instead (4, their old
+// default, not yet measured on one).
+uint32_t queries_per_group(const Context& ctx) {
+  const uint32_t fallback = ctx.caps().vk_type == VK_PHYSICAL_DEVICE_TYPE_CPU ? 16 : 4;
+  return env_or("VGGT_EDGE_ATTN_ROWS", fallback, 64);
 }
 uint32_t keys_per_lane() {
   static const uint32_t k = env_or("VGGT_EDGE_ATTN_KEYS", 1, 8);
@@ -54,10 +56,11 @@ void attention(Recorder& rec, const AttentionShape& s, const HeadRows& q, const 
   Context& ctx = rec.ctx();
   require(ctx.caps().subgroup_shuffle, "attention", "the device lacks subgroup shuffles");
   const uint32_t S = subgroup_width(ctx);
+  const uint32_t rows = queries_per_group(ctx);
   const Kernel& kern = ctx.kernel({"attention",
                                    {BindingKind::UniformTexel, BindingKind::UniformTexel, BindingKind::UniformTexel, BindingKind::Storage},
                                    sizeof(AttentionPush),
-                                   {S, queries_per_group(), uint32_t(s.head_dim), keys_per_lane()},
+                                   {S, rows, uint32_t(s.head_dim), keys_per_lane()},
                                    S});
   const VkFormat f = VK_FORMAT_R32G32B32A32_SFLOAT;
   // The output binding is split (by batches, then by query rows) to stay within
@@ -70,7 +73,7 @@ void attention(Recorder& rec, const AttentionShape& s, const HeadRows& q, const 
   auto o_floats = [&](int64_t nb, int64_t nt) { return (nb - 1) * o.bstride + (nt - 1) * o.tstride + s.heads * s.head_dim; };
   while (b_step > 1 && uint64_t(o_floats(b_step, s.nq)) > range_floats) b_step = (b_step + 1) / 2;
   if (b_step == 1)
-    while (t_step > int64_t(queries_per_group()) && uint64_t(o_floats(1, t_step)) > range_floats) t_step = (t_step + 1) / 2;
+    while (t_step > int64_t(rows) && uint64_t(o_floats(1, t_step)) > range_floats) t_step = (t_step + 1) / 2;
   for (int64_t b0 = 0; b0 < s.batches; b0 += b_step) {
     const int64_t nb = std::min(b_step, s.batches - b0);
     for (int64_t t0 = 0; t0 < s.nq; t0 += t_step) {
@@ -100,7 +103,7 @@ void attention(Recorder& rec, const AttentionShape& s, const HeadRows& q, const 
       p.scale = scale;
       const BufferSpan os = o.data.span.sub(uint64_t(bind_at) * 4, uint64_t(bind_len) * 4);
       rec.dispatch(kern, {Binding(q.data.span, f), Binding(k.data.span, f), Binding(v.data.span, f), os}, p,
-                   {ceil_div(nt, queries_per_group()), uint32_t(s.heads), uint32_t(nb)},
+                   {ceil_div(nt, rows), uint32_t(s.heads), uint32_t(nb)},
                    {"attention", shape, double(flops_per_query) * nt * nb,
                     4.0 * nb * (2.0 * nt + 2.0 * s.nk) * s.heads * s.head_dim});
     }
