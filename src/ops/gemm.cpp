@@ -109,6 +109,11 @@ std::string shader_name(const GemmPlan& p, WeightFormat f, int64_t K, bool packe
   return "";
 }
 
+// Rotate and tiled bindings (see the shaders' headers); 8, the int8 row sums, is rotate's only.
+const std::vector<BindingKind> kRotateTiledBindings = {
+    BindingKind::UniformTexel, BindingKind::UniformTexel, BindingKind::UniformTexel, BindingKind::Storage, BindingKind::Storage,
+    BindingKind::Storage,      BindingKind::Storage,      BindingKind::Storage,      BindingKind::Storage};
+
 // Mirrors the push block of row_sum.comp.
 struct RowSumPush {
   uint32_t M;
@@ -117,7 +122,7 @@ struct RowSumPush {
 
 // sums[m] = Σk X[m, k] for the M rows of one chunk (X as vec4 texels, K % 4 == 0).
 void record_row_sums(Recorder& rec, const BufferSpan& x, VkFormat xfmt, int64_t M, int64_t K, const BufferSpan& sums,
-                     bool x_f16) {
+                     uint64_t x_bytes) {
   constexpr uint32_t kRows = 8;  // rows per workgroup
   Context& ctx = rec.ctx();
   const uint32_t S = subgroup_width(ctx);
@@ -125,7 +130,7 @@ void record_row_sums(Recorder& rec, const BufferSpan& x, VkFormat xfmt, int64_t 
   const RowSumPush p{uint32_t(M), uint32_t(K / 4)};
   rec.dispatch(k, {Binding(x, xfmt), sums}, p, {ceil_div(M, kRows)},
                {"row_sum", std::to_string(M) + "x" + std::to_string(K), double(M) * K,
-                double(x_f16 ? 2 : 4) * M * K + 4.0 * M});
+                double(x_bytes) * M * K + 4.0 * M});
 }
 
 }  // namespace
@@ -186,9 +191,7 @@ void linear(Recorder& rec, const TensorView& x, const GemmWeight& w, const Tenso
   spec.shader = shader_name(plan, w.format, K, w.packed_lanes != 0, y_f16);
   switch (plan.kernel) {
     case GemmKernel::Rotate:
-      spec.bindings = {BindingKind::UniformTexel, BindingKind::UniformTexel, BindingKind::UniformTexel,
-                       BindingKind::Storage,      BindingKind::Storage,      BindingKind::Storage,
-                       BindingKind::Storage,      BindingKind::Storage,      BindingKind::Storage};
+      spec.bindings = kRotateTiledBindings;
       spec.spec = {plan.lanes, plan.tile.tm, plan.tile.tn, act};
       spec.required_subgroup_size = plan.lanes;  // one subgroup per workgroup
       per_chunk_groups.x = ceil_div(N, uint64_t(plan.tile.tn) * plan.lanes);
@@ -196,9 +199,7 @@ void linear(Recorder& rec, const TensorView& x, const GemmWeight& w, const Tenso
       break;
     case GemmKernel::Tiled: {
       const uint32_t wg = tiled_wg(ctx);
-      spec.bindings = {BindingKind::UniformTexel, BindingKind::UniformTexel, BindingKind::UniformTexel,
-                       BindingKind::Storage,      BindingKind::Storage,      BindingKind::Storage,
-                       BindingKind::Storage,      BindingKind::Storage};
+      spec.bindings = kRotateTiledBindings;  // binding 8 (row sums) unused by the tiled shader
       spec.spec = {wg, plan.tile.tm, plan.tile.tn, act, kTiledBK};
       require(uint64_t(kTiledBK) * (wg * (plan.tile.tm + plan.tile.tn) + 2) * 4 <= caps.max_shared_memory, "linear",
               "tile does not fit the device's shared memory");
@@ -257,16 +258,8 @@ void linear(Recorder& rec, const TensorView& x, const GemmWeight& w, const Tenso
                    push, g, info);
       continue;
     }
-    if (plan.kernel == GemmKernel::Tiled) {
-      rec.dispatch(kern,
-                   {Binding(xs.span, xfmt), Binding(w.data, wfmt), Binding(groups_span, VK_FORMAT_R32_UINT),
-                    bias ? bias->span : ys.span, w.channel.size ? w.channel : ys.span,
-                    epi.gamma ? epi.gamma->span : ys.span, rs.span, ys.span},
-                   push, g, info);
-      continue;
-    }
     const BufferSpan sums_span = row_sums ? sums.view().span.sub(0, uint64_t(m) * 4) : ys.span;
-    if (row_sums) record_row_sums(rec, xs.span, xfmt, m, K, sums_span, x_f16);
+    if (row_sums) record_row_sums(rec, xs.span, xfmt, m, K, sums_span, xsize);
     rec.dispatch(kern,
                  {Binding(xs.span, xfmt), Binding(w.data, wfmt), Binding(groups_span, VK_FORMAT_R32_UINT),
                   bias ? bias->span : ys.span, w.channel.size ? w.channel : ys.span,
