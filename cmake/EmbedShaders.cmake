@@ -2,19 +2,97 @@
 # C++ source: no shader file is looked up at run time. Any glslc warning fails
 # the build (-Werror). Variants of one .comp come from -D defines, never copies.
 #
-#   vggt_edge_shader(<name> <file.comp> [DEFINES A=1 B ...])
+#   vggt_edge_shader(<name> <file.comp> [COOPMAT] [DEFINES A=1 B ...])
 #   vggt_edge_embed_shaders(<library-target>)   # after all vggt_edge_shader calls
+#
+# COOPMAT shaders use GL_KHR_cooperative_matrix, which Debian 12's glslc (glslang 11/12) cannot
+# compile. Where the configured glslc can, they are compiled like the rest and the target
+# vge_update_prebuilt_shaders refreshes shaders/prebuilt/; elsewhere the build embeds
+# shaders/prebuilt/<name>.spv.inc, whose first line records a hash of the sources, defines and
+# flags it was compiled from: configure stops if the sources have changed since
+# (`./tools/dev prebuild-shaders` recompiles them with a newer glslang).
 
 set(VGGT_EDGE_SHADER_ENV "vulkan1.1" CACHE STRING "glslc --target-env")
+set(VGGT_EDGE_PREBUILT_DIR "${PROJECT_SOURCE_DIR}/shaders/prebuilt")
+
+# Does ${GLSLC} know GL_KHR_cooperative_matrix?
+if(NOT DEFINED CACHE{VGGT_EDGE_GLSLC_COOPMAT})
+  set(probe "${CMAKE_BINARY_DIR}/glslc_coopmat_probe.comp")
+  file(WRITE "${probe}" "#version 450\n#extension GL_KHR_cooperative_matrix : require\n#extension GL_KHR_memory_scope_semantics : require\nlayout(local_size_x = 32) in;\nvoid main() { coopmat<float, gl_ScopeSubgroup, 16, 16, gl_MatrixUseAccumulator> c = coopmat<float, gl_ScopeSubgroup, 16, 16, gl_MatrixUseAccumulator>(0.0); }\n")
+  execute_process(COMMAND ${GLSLC} --target-env=${VGGT_EDGE_SHADER_ENV} -fshader-stage=compute -o "${probe}.spv" "${probe}"
+                  RESULT_VARIABLE rc OUTPUT_QUIET ERROR_QUIET)
+  if(rc EQUAL 0)
+    set(VGGT_EDGE_GLSLC_COOPMAT ON CACHE BOOL "glslc compiles GL_KHR_cooperative_matrix")
+  else()
+    set(VGGT_EDGE_GLSLC_COOPMAT OFF CACHE BOOL "glslc compiles GL_KHR_cooperative_matrix")
+  endif()
+  message(STATUS "glslc compiles GL_KHR_cooperative_matrix: ${VGGT_EDGE_GLSLC_COOPMAT}"
+                 " (${VGGT_EDGE_GLSLC_COOPMAT}: from source; OFF: shaders/prebuilt/)")
+endif()
+
+# The files a shader is built from: the source and, recursively, its #include "..." files.
+function(vggt_edge_shader_sources source out_var)
+  set(files "${source}")
+  set(todo "${source}")
+  while(todo)
+    list(POP_FRONT todo f)
+    file(STRINGS "${f}" lines REGEX "^#include \"[^\"]+\"")
+    foreach(l IN LISTS lines)
+      string(REGEX REPLACE "^#include \"([^\"]+)\".*" "\\1" inc "${l}")
+      set(path "${CMAKE_CURRENT_SOURCE_DIR}/${inc}")
+      if(NOT path IN_LIST files)
+        list(APPEND files "${path}")
+        list(APPEND todo "${path}")
+      endif()
+    endforeach()
+  endwhile()
+  set(${out_var} "${files}" PARENT_SCOPE)
+endfunction()
+
+# What a prebuilt shader was compiled from: sources (relative to the project), defines, flags.
+function(vggt_edge_shader_hash source defs out_var)
+  vggt_edge_shader_sources("${source}" files)
+  set(text "glslc --target-env=${VGGT_EDGE_SHADER_ENV} -fshader-stage=compute -Werror -O ${defs}\n")
+  foreach(f IN LISTS files)
+    file(SHA256 "${f}" h)
+    file(RELATIVE_PATH rel "${PROJECT_SOURCE_DIR}" "${f}")
+    string(APPEND text "${rel} ${h}\n")
+  endforeach()
+  set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${files})
+  string(SHA256 h "${text}")
+  set(${out_var} "${h}" PARENT_SCOPE)
+endfunction()
 
 function(vggt_edge_shader name source)
-  cmake_parse_arguments(ARG "" "" "DEFINES" ${ARGN})
+  cmake_parse_arguments(ARG "COOPMAT" "" "DEFINES" ${ARGN})
   set(src "${CMAKE_CURRENT_SOURCE_DIR}/${source}")
   set(out "${CMAKE_CURRENT_BINARY_DIR}/spv/${name}.spv.inc")
   set(defs "")
   foreach(d IN LISTS ARG_DEFINES)
     list(APPEND defs "-D${d}")
   endforeach()
+  if(ARG_COOPMAT)
+    vggt_edge_shader_hash("${src}" "${defs}" hash)
+    set(prebuilt "${VGGT_EDGE_PREBUILT_DIR}/${name}.spv.inc")
+    if(NOT VGGT_EDGE_GLSLC_COOPMAT)
+      if(NOT EXISTS "${prebuilt}")
+        message(FATAL_ERROR "${prebuilt} is missing and ${GLSLC} cannot compile GL_KHR_cooperative_matrix: "
+                            "run ./tools/dev prebuild-shaders")
+      endif()
+      file(STRINGS "${prebuilt}" first LIMIT_COUNT 1)
+      if(NOT first STREQUAL "// source-hash: ${hash}")
+        message(FATAL_ERROR "${prebuilt} was compiled from other sources than ${source} and its includes have now "
+                            "(${GLSLC} cannot compile GL_KHR_cooperative_matrix to refresh it): run ./tools/dev prebuild-shaders")
+      endif()
+      configure_file("${prebuilt}" "${out}" COPYONLY)
+      set_property(GLOBAL APPEND PROPERTY VGGT_EDGE_SHADER_NAMES "${name}")
+      set_property(GLOBAL APPEND PROPERTY VGGT_EDGE_SHADER_OUTPUTS "${out}")
+      return()
+    endif()
+    set_property(GLOBAL APPEND PROPERTY VGGT_EDGE_PREBUILT_COMMANDS
+                 "COMMAND;${CMAKE_COMMAND};-Din=${out};-Dout=${prebuilt};-Dhash=${hash};-P;${PROJECT_SOURCE_DIR}/cmake/WritePrebuiltShader.cmake")
+    set_property(GLOBAL APPEND PROPERTY VGGT_EDGE_PREBUILT_DEPENDS "${out}")
+  endif()
   add_custom_command(
     OUTPUT "${out}"
     COMMAND ${CMAKE_COMMAND} -E make_directory "${CMAKE_CURRENT_BINARY_DIR}/spv"
@@ -30,6 +108,12 @@ function(vggt_edge_shader name source)
 endfunction()
 
 function(vggt_edge_embed_shaders target)
+  get_property(prebuilt_cmds GLOBAL PROPERTY VGGT_EDGE_PREBUILT_COMMANDS)
+  get_property(prebuilt_deps GLOBAL PROPERTY VGGT_EDGE_PREBUILT_DEPENDS)
+  if(prebuilt_deps)
+    add_custom_target(vge_update_prebuilt_shaders ${prebuilt_cmds} DEPENDS ${prebuilt_deps}
+                      COMMENT "refreshing shaders/prebuilt/" VERBATIM)
+  endif()
   get_property(names GLOBAL PROPERTY VGGT_EDGE_SHADER_NAMES)
   get_property(outputs GLOBAL PROPERTY VGGT_EDGE_SHADER_OUTPUTS)
   set(gen "${CMAKE_CURRENT_BINARY_DIR}/embedded_shaders.cpp")

@@ -34,6 +34,12 @@ void print_device(size_t i, const DeviceCaps& c, bool chosen) {
               yes(c.storage_16bit), yes(c.storage_8bit), yes(c.shader_float16), yes(c.shader_int8),
               yes(c.integer_dot_product), c.integer_dot_product_accelerated ? " (accelerated)" : "",
               yes(c.cooperative_matrix));
+  if (c.cooperative_matrix) {
+    std::string shapes;
+    for (const auto& m : c.coopmat_f16_f32)
+      shapes += (shapes.empty() ? "" : ", ") + std::to_string(m.m) + "x" + std::to_string(m.n) + "x" + std::to_string(m.k);
+    std::printf("  cooperative matrix fp16 x fp16 + fp32 (subgroup, MxNxK): %s\n", shapes.empty() ? "none" : shapes.c_str());
+  }
   if (c.timestamps)
     std::printf("  timestamps: %u valid bits, period %.3g ns\n", c.timestamp_valid_bits, c.timestamp_period_ns);
   else

@@ -12,6 +12,7 @@ namespace vge::ops {
 const char* gemm_kernel_name(GemmKernel k) {
   switch (k) {
     case GemmKernel::Rotate: return "rotate";
+    case GemmKernel::CoopMat: return "coopmat";
     case GemmKernel::Tiled: return "tiled";
     case GemmKernel::KSplit: return "ksplit";
   }
@@ -40,6 +41,33 @@ GemmTile default_rotate_tile(WeightFormat f) {
 // X is read as vec4 texels (RGBA32F): rows must be whole texels.
 bool rotate_supported(const Context& ctx, int64_t K) { return ctx.caps().subgroup_basic && K % 4 == 0; }
 
+// The cooperative-matrix kernel's workgroup: kCoopSubgroups subgroups (2×2), each holding
+// TM×TN accumulator matrices; a K-slice of kCoopBK values (whole weight texels of every format).
+constexpr uint32_t kCoopWGM = 2, kCoopWGN = 2, kCoopBK = 32;
+const GemmTile kCoopDefaultTile{2, 2};
+
+uint64_t coopmat_shared_bytes(const CoopMatShape& s, const GemmTile& t) {
+  const uint64_t bm = uint64_t(kCoopWGM) * t.tm * s.m, bn = uint64_t(kCoopWGN) * t.tn * s.n;
+  return (bm + bn) * (kCoopBK + 8) * 2 + uint64_t(kCoopWGM) * kCoopWGN * s.m * s.n * 4;  // see the shader
+}
+
+// The device's fp16×fp16+fp32 shape the kernel takes (16×16×16 where offered), or why none fits.
+std::string choose_coopmat_shape(const Context& ctx, int64_t K, const GemmTile& tile, CoopMatShape* out) {
+  const auto& c = ctx.caps();
+  if (!c.cooperative_matrix) return c.name + " has no usable VK_KHR_cooperative_matrix (with the Vulkan memory model and fp16 math)";
+  if (K % 4 != 0) return "needs K % 4 == 0 (K=" + std::to_string(K) + ")";
+  if (uint64_t(c.subgroup_size) * kCoopWGM * kCoopWGN > c.max_workgroup_invocations)
+    return "4 subgroups exceed the device's workgroup size";
+  const CoopMatShape* best = nullptr;
+  for (const auto& s : c.coopmat_f16_f32) {
+    if (s.k == 0 || kCoopBK % s.k != 0 || coopmat_shared_bytes(s, tile) > c.max_shared_memory) continue;
+    if (!best || (s.m == 16 && s.n == 16 && s.k == 16)) best = &s;
+  }
+  if (!best) return c.name + " reports no subgroup fp16 x fp16 + fp32 shape with K dividing 32 whose tile fits shared memory";
+  *out = *best;
+  return "";
+}
+
 }  // namespace
 
 GemmPlan gemm_plan(const Context& ctx, WeightFormat format, int64_t K, bool residual) {
@@ -47,13 +75,19 @@ GemmPlan gemm_plan(const Context& ctx, WeightFormat format, int64_t K, bool resi
   p.lanes = subgroup_width(ctx);
   const bool cpu = ctx.caps().vk_type == VK_PHYSICAL_DEVICE_TYPE_CPU;
   const bool rotate_ok = rotate_supported(ctx, K);
-  p.kernel = cpu && rotate_ok ? GemmKernel::Rotate : GemmKernel::Tiled;
+  const std::string coop_why = choose_coopmat_shape(ctx, K, kCoopDefaultTile, &p.coopmat);
+  // On CPU devices the register-blocked rotate kernel wins, cooperative matrix or not (lavapipe
+  // emulates it lane by lane).
+  p.kernel = cpu && rotate_ok ? GemmKernel::Rotate : coop_why.empty() ? GemmKernel::CoopMat : GemmKernel::Tiled;
   if (const char* env = std::getenv("VGGT_EDGE_GEMM_KERNEL"); env && *env) {
     const std::string v = env;
     if (v == "rotate") {
       if (!rotate_ok)
         throw Error("VGGT_EDGE_GEMM_KERNEL=rotate: needs K % 4 == 0 (K=" + std::to_string(K) + ")");
       p.kernel = GemmKernel::Rotate;
+    } else if (v == "coopmat") {
+      if (!coop_why.empty()) throw Error("VGGT_EDGE_GEMM_KERNEL=coopmat: " + coop_why);
+      p.kernel = GemmKernel::CoopMat;
     } else if (v == "tiled") {
       p.kernel = GemmKernel::Tiled;
     } else if (v == "ksplit") {
@@ -61,15 +95,23 @@ GemmPlan gemm_plan(const Context& ctx, WeightFormat format, int64_t K, bool resi
         throw Error("VGGT_EDGE_GEMM_KERNEL=ksplit: fp32 weights without residual epilogue only");
       p.kernel = GemmKernel::KSplit;
     } else {
-      throw Error("VGGT_EDGE_GEMM_KERNEL=" + v + ": expected rotate, tiled or ksplit");
+      throw Error("VGGT_EDGE_GEMM_KERNEL=" + v + ": expected rotate, coopmat, tiled or ksplit");
     }
   }
-  p.tile = p.kernel == GemmKernel::Rotate ? default_rotate_tile(format) : GemmTile{4, 4};
+  p.tile = p.kernel == GemmKernel::Rotate    ? default_rotate_tile(format)
+           : p.kernel == GemmKernel::CoopMat ? kCoopDefaultTile
+                                             : GemmTile{4, 4};
   if (const char* env = std::getenv("VGGT_EDGE_GEMM_TILE"); env && *env) {
+    const unsigned limit = p.kernel == GemmKernel::CoopMat ? 16 : 256;
     unsigned a = 0, b = 0;
-    if (std::sscanf(env, "%ux%u", &a, &b) != 2 || a < 1 || b < 1 || a * b > 256)
-      throw Error(std::string("VGGT_EDGE_GEMM_TILE=") + env + ": expected TMxTN with TM*TN <= 256, e.g. 8x4");
+    if (std::sscanf(env, "%ux%u", &a, &b) != 2 || a < 1 || b < 1 || a * b > limit)
+      throw Error(std::string("VGGT_EDGE_GEMM_TILE=") + env + ": expected TMxTN with TM*TN <= " + std::to_string(limit) +
+                  " for the " + gemm_kernel_name(p.kernel) + " kernel, e.g. 2x2");
     p.tile = {a, b};
+    if (p.kernel == GemmKernel::CoopMat && coopmat_shared_bytes(p.coopmat, p.tile) > ctx.caps().max_shared_memory)
+      throw Error(std::string("VGGT_EDGE_GEMM_TILE=") + env + ": the coopmat tile needs " +
+                  std::to_string(coopmat_shared_bytes(p.coopmat, p.tile)) + " bytes of shared memory, the device has " +
+                  std::to_string(ctx.caps().max_shared_memory));
   }
   return p;
 }
@@ -103,13 +145,14 @@ std::string shader_name(const GemmPlan& p, WeightFormat f, int64_t K, bool packe
   switch (p.kernel) {
     case GemmKernel::Rotate:
       return std::string("gemm_rotate_") + weight_format_name(f) + (packed ? "_packed" : "") + yf;
+    case GemmKernel::CoopMat: return std::string("gemm_coopmat_") + weight_format_name(f) + yf;
     case GemmKernel::Tiled: return std::string("gemm_tiled_") + weight_format_name(f) + yf;
     case GemmKernel::KSplit: return K % 4 == 0 ? "gemm_f32_vec4" : "gemm_f32";
   }
   return "";
 }
 
-// Rotate and tiled bindings (see the shaders' headers); 8, the int8 row sums, is rotate's only.
+// Rotate, coopmat and tiled bindings (see the shaders' headers); 8, the int8 row sums, is unused by tiled.
 const std::vector<BindingKind> kRotateTiledBindings = {
     BindingKind::UniformTexel, BindingKind::UniformTexel, BindingKind::UniformTexel, BindingKind::Storage, BindingKind::Storage,
     BindingKind::Storage,      BindingKind::Storage,      BindingKind::Storage,      BindingKind::Storage};
@@ -169,15 +212,18 @@ void linear(Recorder& rec, const TensorView& x, const GemmWeight& w, const Tenso
           "weight packed for the " + std::to_string(w.packed_lanes) + "-lane rotate kernel, but this call runs " +
               gemm_kernel_name(plan.kernel) + " (upload weights after choosing VGGT_EDGE_GEMM_KERNEL)");
 
-  // Texel views: rotate reads X and weight rows 16 bytes at a time, tiled and ksplit-scalar a word at a time.
+  // Texel views: rotate and coopmat read X and weight rows 16 bytes at a time, tiled and
+  // ksplit-scalar a word at a time.
+  const bool vec4_views = plan.kernel == GemmKernel::Rotate || plan.kernel == GemmKernel::CoopMat;
   VkFormat wfmt;
-  if (plan.kernel == GemmKernel::Rotate || (plan.kernel == GemmKernel::KSplit && K % 4 == 0))
+  if (vec4_views || (plan.kernel == GemmKernel::KSplit && K % 4 == 0))
     wfmt = f32 ? VK_FORMAT_R32G32B32A32_SFLOAT : VK_FORMAT_R32G32B32A32_UINT;
   else
     wfmt = f32 ? VK_FORMAT_R32_SFLOAT : VK_FORMAT_R32_UINT;
   const uint64_t range_floats = caps.max_storage_buffer_range / 4;
-  // X: rotate reads vec4 texels, tiled one value per texel; an fp16 view converts to fp32 on fetch.
-  const VkFormat xfmt = plan.kernel == GemmKernel::Rotate
+  // X: rotate and coopmat read vec4 texels, tiled one value per texel; an fp16 view converts to
+  // fp32 on fetch.
+  const VkFormat xfmt = vec4_views
                             ? (x_f16 ? VK_FORMAT_R16G16B16A16_SFLOAT : VK_FORMAT_R32G32B32A32_SFLOAT)
                             : (x_f16 ? VK_FORMAT_R16_SFLOAT : VK_FORMAT_R32_SFLOAT);
   const uint64_t texel_words = (wfmt == VK_FORMAT_R32_SFLOAT || wfmt == VK_FORMAT_R32_UINT) ? 1 : 4;
@@ -197,6 +243,18 @@ void linear(Recorder& rec, const TensorView& x, const GemmWeight& w, const Tenso
       per_chunk_groups.x = ceil_div(N, uint64_t(plan.tile.tn) * plan.lanes);
       rows_per_group = plan.tile.tm;
       break;
+    case GemmKernel::CoopMat: {
+      const CoopMatShape& cm = plan.coopmat;
+      spec.bindings = kRotateTiledBindings;
+      spec.spec = {plan.lanes * kCoopWGM * kCoopWGN, plan.lanes, cm.m, cm.n, cm.k, kCoopWGM, kCoopWGN,
+                   plan.tile.tm, plan.tile.tn, kCoopBK / cm.k, act};
+      // The shader maps subgroups to sub-tiles: it needs exactly the subgroup size it was built for
+      // (guaranteed for SPIR-V 1.3 shaders; pinned where the device can).
+      spec.required_subgroup_size = plan.lanes;
+      per_chunk_groups.x = ceil_div(N, uint64_t(kCoopWGN) * plan.tile.tn * cm.n);
+      rows_per_group = kCoopWGM * plan.tile.tm * cm.m;
+      break;
+    }
     case GemmKernel::Tiled: {
       const uint32_t wg = tiled_wg(ctx);
       spec.bindings = kRotateTiledBindings;  // binding 8 (row sums) unused by the tiled shader
@@ -234,9 +292,10 @@ void linear(Recorder& rec, const TensorView& x, const GemmWeight& w, const Tenso
   const TensorView r2 = epi.residual ? epi.residual->reshaped({M, N}) : y2;
   const BufferSpan groups_span = w.groups.size ? w.groups : w.data;
   const std::string shape = std::to_string(M) + "x" + std::to_string(N) + "x" + std::to_string(K);
-  // int8 mean–residual weights on the rotate kernel take Σk X per row from a row_sum pass (one
+  // int8 mean–residual weights on the rotate and coopmat kernels take Σk X per row from a row_sum pass (one
   // buffer of `chunk` rows reused by every chunk: the recorder's barriers order the reuse).
-  const bool row_sums = plan.kernel == GemmKernel::Rotate && w.format == WeightFormat::I8 && w.has_mean;
+  const bool row_sums = (plan.kernel == GemmKernel::Rotate || plan.kernel == GemmKernel::CoopMat) &&
+                        w.format == WeightFormat::I8 && w.has_mean;
   Tensor sums;
   if (row_sums) sums = Tensor(ctx, {std::min(chunk, M)}, DType::F32, "linear.row_sums");
   for (int64_t m0 = 0; m0 < M; m0 += chunk) {

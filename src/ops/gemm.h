@@ -5,16 +5,20 @@
 // F32 or F16 storage in any combination, the residual in y's dtype (bias, γ F32); an F16 x needs
 // fp16 uniform texel buffers (DeviceCaps::texel_f16), an F16 y storageBuffer16BitAccess, and the
 // epilogue runs in fp32 with one rounding at the store. ksplit takes F32 activations only.
-// One op, three kernels, chosen per device (gemm_plan):
-//   rotate  shaders/gemm_rotate.comp register tiles, lanes split N and walk K in a lane-rotated
-//                                    order (no cross-lane traffic): CPU devices (llvmpipe), K % 4 == 0
-//   tiled   shaders/gemm_tiled.comp  shared-memory tiles: GPUs, and K % 4 != 0
-//   ksplit  shaders/gemm.comp        the first llvmpipe design (lanes split K): fp32, no residual;
-//                                    only when asked for (benchmark comparisons)
-// VGGT_EDGE_GEMM_KERNEL=rotate|tiled|ksplit and VGGT_EDGE_GEMM_TILE=TMxTN override the choice.
+// One op, four kernels, chosen per device (gemm_plan):
+//   rotate   shaders/gemm_rotate.comp  register tiles, lanes split N and walk K in a lane-rotated
+//                                      order (no cross-lane traffic): CPU devices (llvmpipe), K % 4 == 0
+//   coopmat  shaders/gemm_coopmat.comp VK_KHR_cooperative_matrix, fp16 products, fp32 sums: GPUs
+//                                      that report a subgroup fp16×fp16+fp32 shape, K % 4 == 0
+//   tiled    shaders/gemm_tiled.comp   shared-memory tiles: other GPUs, and K % 4 != 0
+//   ksplit   shaders/gemm.comp         the first llvmpipe design (lanes split K): fp32, no residual;
+//                                      only when asked for (benchmark comparisons)
+// VGGT_EDGE_GEMM_KERNEL=rotate|coopmat|tiled|ksplit and VGGT_EDGE_GEMM_TILE=TMxTN override the
+// choice (for coopmat the tile counts accumulator matrices per subgroup, TM*TN <= 16).
 #include <string>
 
 #include "ops/gemm_weight.h"
+#include "runtime/device_caps.h"
 #include "runtime/recorder.h"
 #include "runtime/tensor.h"
 
@@ -38,7 +42,7 @@ static_assert(sizeof(GemmPush) <= 128);
 
 enum GemmFlags : uint32_t { kGemmBias = 1, kGemmMean = 2, kGemmResidual = 4, kGemmGamma = 8 };
 
-enum class GemmKernel : uint8_t { Rotate, Tiled, KSplit };
+enum class GemmKernel : uint8_t { Rotate, CoopMat, Tiled, KSplit };
 const char* gemm_kernel_name(GemmKernel k);
 
 // Register tile (rotate: a workgroup's TM rows × TN·lanes columns; tiled and ksplit: per thread / per workgroup).
@@ -49,7 +53,8 @@ struct GemmTile {
 struct GemmPlan {
   GemmKernel kernel = GemmKernel::Rotate;
   GemmTile tile;
-  uint32_t lanes = 8;  // rotate, ksplit: the subgroup size (one subgroup per workgroup)
+  uint32_t lanes = 8;  // rotate, ksplit, coopmat: the subgroup size (rotate, ksplit: one subgroup per workgroup)
+  CoopMatShape coopmat;  // coopmat: the device's M×N×K shape used
 };
 // The device's choice for a weight format and K (see the header comment); throws when an
 // override asks for a kernel that cannot run the case.

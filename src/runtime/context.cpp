@@ -8,6 +8,7 @@
 #include "runtime/device_select.h"
 #include "runtime/shader_registry.h"
 #include "runtime/vk_check.h"
+#include "runtime/vk_cooperative_matrix.h"
 
 namespace vge {
 
@@ -23,7 +24,7 @@ std::string KernelSpec::key() const {
 
 std::vector<DeviceCaps> Context::enumerate(const Instance& instance) {
   std::vector<DeviceCaps> out;
-  for (VkPhysicalDevice pd : instance.physical_devices()) out.push_back(query_device_caps(pd));
+  for (VkPhysicalDevice pd : instance.physical_devices()) out.push_back(query_device_caps(instance.handle(), pd));
   return out;
 }
 
@@ -31,7 +32,7 @@ Context::Context(const ContextOptions& options) {
   instance_ = std::make_unique<Instance>(InstanceOptions{options.validation});
   auto physicals = instance_->physical_devices();
   std::vector<DeviceCaps> all;
-  for (VkPhysicalDevice pd : physicals) all.push_back(query_device_caps(pd));
+  for (VkPhysicalDevice pd : physicals) all.push_back(query_device_caps(instance_->handle(), pd));
   std::string spec = options.device;
   if (spec.empty())
     if (const char* env = std::getenv("VGGT_EDGE_DEVICE")) spec = env;
@@ -68,6 +69,11 @@ void Context::create_device() {
       VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_SHADER_INTEGER_DOT_PRODUCT_FEATURES_KHR};
   dot.shaderIntegerDotProduct = caps_.integer_dot_product;
 
+  VkPhysicalDeviceCooperativeMatrixFeaturesKHR coop{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_COOPERATIVE_MATRIX_FEATURES_KHR};
+  coop.cooperativeMatrix = caps_.cooperative_matrix;
+  VkPhysicalDeviceVulkanMemoryModelFeatures vmm{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_VULKAN_MEMORY_MODEL_FEATURES};
+  vmm.vulkanMemoryModel = caps_.vulkan_memory_model;
+
   void** tail = &feats.pNext;
   auto chain = [&tail](auto& s) {
     *tail = &s;
@@ -89,6 +95,11 @@ void Context::create_device() {
   if (caps_.integer_dot_product) {
     chain(dot);
     want_ext(VK_KHR_SHADER_INTEGER_DOT_PRODUCT_EXTENSION_NAME);
+  }
+  if (caps_.vulkan_memory_model) chain(vmm);  // core in 1.2
+  if (caps_.cooperative_matrix) {
+    chain(coop);
+    want_ext(VK_KHR_COOPERATIVE_MATRIX_EXTENSION_NAME);
   }
   if (caps_.has_extension("VK_KHR_portability_subset")) want_ext("VK_KHR_portability_subset");
 

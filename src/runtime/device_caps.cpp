@@ -5,6 +5,7 @@
 #include <nlohmann/json.hpp>
 
 #include "runtime/vk_check.h"
+#include "runtime/vk_cooperative_matrix.h"
 
 namespace vge {
 
@@ -25,13 +26,32 @@ std::string version_string(uint32_t v) {
          "." + std::to_string(VK_API_VERSION_PATCH(v));
 }
 
+// The shapes the GEMM's coopmat kernel can use: subgroup scope, fp16 × fp16 + fp32 -> fp32.
+// The extension only counts where compute shaders may use it.
+void query_cooperative_matrix(VkInstance instance, VkPhysicalDevice pd, DeviceCaps& c) {
+  auto get = reinterpret_cast<PFN_vkGetPhysicalDeviceCooperativeMatrixPropertiesKHR>(
+      vkGetInstanceProcAddr(instance, "vkGetPhysicalDeviceCooperativeMatrixPropertiesKHR"));
+  if (!get) return;
+  uint32_t n = 0;
+  if (get(pd, &n, nullptr) != VK_SUCCESS || n == 0) return;
+  std::vector<VkCooperativeMatrixPropertiesKHR> props(n, {VK_STRUCTURE_TYPE_COOPERATIVE_MATRIX_PROPERTIES_KHR});
+  if (get(pd, &n, props.data()) != VK_SUCCESS) return;
+  props.resize(n);
+  for (const auto& p : props)
+    if (p.scope == VK_SCOPE_SUBGROUP_KHR && p.AType == VK_COMPONENT_TYPE_FLOAT16_KHR &&
+        p.BType == VK_COMPONENT_TYPE_FLOAT16_KHR && p.CType == VK_COMPONENT_TYPE_FLOAT32_KHR &&
+        p.ResultType == VK_COMPONENT_TYPE_FLOAT32_KHR && !p.saturatingAccumulation)
+      c.coopmat_f16_f32.push_back({p.MSize, p.NSize, p.KSize});
+  c.cooperative_matrix = true;
+}
+
 }  // namespace
 
 bool DeviceCaps::has_extension(const char* n) const {
   return std::find(extensions.begin(), extensions.end(), n) != extensions.end();
 }
 
-DeviceCaps query_device_caps(VkPhysicalDevice pd) {
+DeviceCaps query_device_caps(VkInstance instance, VkPhysicalDevice pd) {
   DeviceCaps c;
 
   uint32_t n_ext = 0;
@@ -119,12 +139,18 @@ DeviceCaps query_device_caps(VkPhysicalDevice pd) {
       VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_SUBGROUP_SIZE_CONTROL_FEATURES_EXT};
   VkPhysicalDeviceShaderIntegerDotProductFeaturesKHR dot_f{
       VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_SHADER_INTEGER_DOT_PRODUCT_FEATURES_KHR};
+  VkPhysicalDeviceCooperativeMatrixFeaturesKHR coop_f{
+      VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_COOPERATIVE_MATRIX_FEATURES_KHR};
+  const bool has_coop = c.has_extension(VK_KHR_COOPERATIVE_MATRIX_EXTENSION_NAME);
+  VkPhysicalDeviceVulkanMemoryModelFeatures vmm_f{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_VULKAN_MEMORY_MODEL_FEATURES};
   tail = &feats.pNext;
   if (v11) chain(f16s);
   if (v12 || c.has_extension(VK_KHR_8BIT_STORAGE_EXTENSION_NAME)) chain(f8s);
   if (v12 || c.has_extension(VK_KHR_SHADER_FLOAT16_INT8_EXTENSION_NAME)) chain(f16i8);
   if (has_size_ctl) chain(size_ctl_f);
   if (has_dot) chain(dot_f);
+  if (has_coop) chain(coop_f);
+  if (v12) chain(vmm_f);
   vkGetPhysicalDeviceFeatures2(pd, &feats);
   c.storage_16bit = f16s.storageBuffer16BitAccess;
   c.storage_8bit = f8s.storageBuffer8BitAccess;
@@ -139,7 +165,10 @@ DeviceCaps query_device_caps(VkPhysicalDevice pd) {
   c.shader_int64 = feats.features.shaderInt64;
   c.subgroup_size_control = has_size_ctl && size_ctl_f.subgroupSizeControl;
   c.integer_dot_product = has_dot && dot_f.shaderIntegerDotProduct;
-  c.cooperative_matrix = c.has_extension("VK_KHR_cooperative_matrix");
+  c.vulkan_memory_model = v12 && vmm_f.vulkanMemoryModel;
+  // GLSL's coopmat types take a gl_Scope*, which puts the shader on the Vulkan memory model.
+  if (has_coop && coop_f.cooperativeMatrix && c.vulkan_memory_model && c.shader_float16)
+    query_cooperative_matrix(instance, pd, c);
   c.push_descriptor = c.has_extension(VK_KHR_PUSH_DESCRIPTOR_EXTENSION_NAME);
 
   // Queues: the first family with compute (prefer one with timestamps).
@@ -200,6 +229,8 @@ nlohmann::json to_json(const DeviceCaps& c) {
   using nlohmann::json;
   json heaps = json::array();
   for (auto& h : c.heaps) heaps.push_back({{"bytes", h.size}, {"device_local", h.device_local}});
+  json coop_shapes = json::array();
+  for (auto& s : c.coopmat_f16_f32) coop_shapes.push_back(std::to_string(s.m) + "x" + std::to_string(s.n) + "x" + std::to_string(s.k));
   return json{
       {"name", c.name},
       {"type", c.type},
@@ -236,8 +267,10 @@ nlohmann::json to_json(const DeviceCaps& c) {
         {"shader_int8", c.shader_int8},
         {"shader_int64", c.shader_int64},
         {"integer_dot_product", c.integer_dot_product},
+        {"vulkan_memory_model", c.vulkan_memory_model},
         {"integer_dot_product_accelerated", c.integer_dot_product_accelerated},
         {"cooperative_matrix", c.cooperative_matrix},
+        {"cooperative_matrix_f16_f32", coop_shapes},
         {"push_descriptor", c.push_descriptor}}},
       {"timestamps",
        {{"supported", c.timestamps},

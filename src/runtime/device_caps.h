@@ -15,6 +15,11 @@ struct MemoryHeapInfo {
   bool device_local = false;
 };
 
+// One M×N×K shape of VkCooperativeMatrixPropertiesKHR.
+struct CoopMatShape {
+  uint32_t m = 0, n = 0, k = 0;
+};
+
 struct DeviceCaps {
   std::string name;
   std::string type;  // "discrete", "integrated", "virtual", "cpu", "other"
@@ -58,7 +63,11 @@ struct DeviceCaps {
   bool shader_int64 = false;
   bool integer_dot_product = false;  // VK_KHR_shader_integer_dot_product
   bool integer_dot_product_accelerated = false;
-  bool cooperative_matrix = false;  // VK_KHR_cooperative_matrix
+  bool vulkan_memory_model = false;  // vulkanMemoryModel (core 1.2)
+  // VK_KHR_cooperative_matrix usable by our shaders: its feature, the Vulkan memory model, fp16 math
+  bool cooperative_matrix = false;
+  // Subgroup-scope shapes with fp16 A and B and an fp32 accumulator (the GEMM's coopmat kernel).
+  std::vector<CoopMatShape> coopmat_f16_f32;
   bool push_descriptor = false;
 
   // Timing.
@@ -77,7 +86,7 @@ struct DeviceCaps {
   bool has_extension(const char* name) const;
 };
 
-DeviceCaps query_device_caps(VkPhysicalDevice pd);
+DeviceCaps query_device_caps(VkInstance instance, VkPhysicalDevice pd);
 
 nlohmann::json to_json(const DeviceCaps& caps);
 

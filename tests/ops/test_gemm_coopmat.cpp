@@ -1,0 +1,212 @@
+// The cooperative-matrix GEMM (shaders/gemm_coopmat.comp, VK_KHR_cooperative_matrix): every
+// weight format, fp32 and fp16 activations, every fused epilogue, shapes with tails in M, N and
+// K (none a multiple of the tile), guard regions around Y.
+// Where it runs: any device with the extension. Debian 12's lavapipe (Mesa 22.3) lacks it and
+// these tests skip there; `./tools/dev test-coopmat` runs them on Mesa 26's lavapipe (which has
+// it, with 8x8x8 fp16 shapes) and any real GPU runs them in the normal test command.
+// Numerics: the kernel rounds X and Ŵ to fp16 and sums in fp32. X and fp32 weights are drawn on
+// the fp16 grid, so that rounding is exact whatever the device's rounding mode, and the bound
+// is test_gemm_weights.cpp's fp32 accumulation bound. int4 stages q·s + o rounded to fp16: its
+// reference rounds the same way, and the bound adds one fp16 ulp per weight, 2^-10 Σk |x·ŵ|
+// (a device that rounds toward zero may differ from the reference by that).
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+
+#include "gemm_epilogue_cases.h"
+#include "ops/gemm.h"
+#include "ops/ref/reference.h"
+#include "quant/weight_quant.h"
+#include "support/gpu_fixture.h"
+
+namespace vge::test {
+namespace {
+
+struct CCase {
+  ops::WeightFormat fmt;
+  int64_t M, N, K;
+  Epi epi;
+  DType x = DType::F32, y = DType::F32;  // the residual is in y's dtype
+  bool variant = true;  // int8: allow per-row means; int4: offsets
+};
+
+std::string case_name(const ::testing::TestParamInfo<CCase>& p) {
+  const auto& c = p.param;
+  const std::string v = c.fmt == ops::WeightFormat::I4   ? (c.variant ? "_offset" : "_sym")
+                        : c.fmt == ops::WeightFormat::I8 ? (c.variant ? "_mean" : "_nomean")
+                                                         : "";
+  return std::string(ops::weight_format_name(c.fmt)) + v + "_x" + dtype_name(c.x) + "_y" + dtype_name(c.y) + "_M" +
+         std::to_string(c.M) + "_N" + std::to_string(c.N) + "_K" + std::to_string(c.K) + "_" + epi_name(c.epi);
+}
+
+void PrintTo(const CCase& c, std::ostream* os) { *os << case_name({c, 0}); }
+
+float to_f16_grid(float v) { return f16_to_f32(f32_to_f16(v)); }
+
+std::vector<float> on_f16_grid(std::vector<float> v) {
+  for (float& f : v) f = to_f16_grid(f);
+  return v;
+}
+
+// Skips (with the reason) where the device has no usable cooperative matrix.
+bool skip_without_coopmat(Context& ctx) {
+  return !ctx.caps().cooperative_matrix || ctx.caps().coopmat_f16_f32.empty();
+}
+
+class GemmCoopMat : public ::testing::TestWithParam<CCase> {};
+
+TEST_P(GemmCoopMat, MatchesReferenceOnFp16Operands) {
+  const CCase c = GetParam();
+  setenv("VGGT_EDGE_GEMM_KERNEL", "coopmat", 1);  // each test runs in its own process (ctest)
+  Context& ctx = context();
+  if (skip_without_coopmat(ctx)) GTEST_SKIP() << ctx.caps().name << " has no VK_KHR_cooperative_matrix fp16 shapes";
+  if ((c.x == DType::F16 && !ctx.caps().texel_f16) || (c.y == DType::F16 && !ctx.caps().storage_16bit))
+    GTEST_SKIP() << "device without fp16 texels / storage";
+  const uint32_t seed = test_seed();
+  auto xh = on_f16_grid(random_floats(c.M * c.K, seed)), wh = on_f16_grid(random_floats(c.N * c.K, seed + 1)),
+       bh = random_floats(c.N, seed + 2), gh = random_floats(c.N, seed + 3), rh = random_floats(c.M * c.N, seed + 4);
+  for (int64_t n = 0; n < c.N; n += 3)  // rows with an offset: int8's mean, int4's offsets
+    for (int64_t k = 0; k < c.K; ++k) wh[n * c.K + k] = to_f16_grid(0.25f * wh[n * c.K + k] + 0.6f);
+  if (c.y == DType::F16) rh = on_f16_grid(rh);
+
+  std::vector<float> w_eff;  // what the kernel multiplies by (after its fp16 staging)
+  ops::GemmWeightTensors wt;
+  switch (c.fmt) {
+    case ops::WeightFormat::F32:
+      wt = ops::upload_weight_f32(ctx, wh.data(), c.N, c.K, "w");
+      w_eff = wh;
+      break;
+    case ops::WeightFormat::F16: {
+      std::vector<uint16_t> h(wh.size());
+      for (size_t i = 0; i < wh.size(); ++i) h[i] = f32_to_f16(wh[i]);
+      wt = ops::upload_weight_f16(ctx, h.data(), c.N, c.K, "w");
+      w_eff = wh;
+      break;
+    }
+    case ops::WeightFormat::I8: {
+      const auto q = quant::quantize_int8(wh, c.N, c.K, c.variant);
+      wt = ops::upload_weight_i8(ctx, q.q.data(), q.scale.data(), q.mean.empty() ? nullptr : q.mean.data(), c.N, c.K,
+                                 "w");
+      w_eff = quant::dequantize(q);  // q is staged exactly; s and μ·Σk x are applied in fp32
+      break;
+    }
+    case ops::WeightFormat::I4: {
+      const auto q = quant::quantize_int4(wh, c.N, c.K, 32, c.variant);
+      wt = ops::upload_weight_i4(ctx, q.packed.data(), q.params.data(), c.N, c.K, 32, "w");
+      w_eff = on_f16_grid(quant::dequantize(q));
+      break;
+    }
+  }
+  EXPECT_EQ(wt.weight.packed_lanes, 0u) << "the coopmat kernel reads plain rows";
+
+  const bool in_place = c.epi == Epi::ResidualInPlace;
+  GuardedTensor x(ctx, {c.M, c.K}, &xh, c.x), b(ctx, {c.N}, &bh), g(ctx, {c.N}, &gh), r(ctx, {c.M, c.N}, &rh, c.y),
+      y(ctx, {c.M, c.N}, in_place ? &rh : nullptr, c.y);
+  const TensorView bv = b.view(), gv = g.view(), rv = r.view(), yv = y.view();
+  ops::LinearEpilogue epi;
+  const bool with_bias = c.epi != Epi::Relu && c.epi != Epi::ResidualInPlace;
+  if (c.epi == Epi::BiasGelu) epi.act = ops::Activation::Gelu;
+  if (c.epi == Epi::Relu) epi.act = ops::Activation::Relu;
+  if (in_place) epi.residual = &yv;
+  if (c.epi == Epi::BiasResidualGamma) epi.residual = &rv;
+  if (epi.residual) epi.gamma = &gv;
+  Recorder rec(ctx);
+  ops::linear(rec, x, wt.weight, with_bias ? &bv : nullptr, y, epi);
+  rec.run();
+
+  std::vector<float> want(c.M * c.N);
+  ref::linear(xh, w_eff, with_bias ? std::span<const float>(bh) : std::span<const float>(), c.M, c.N, c.K, want,
+              c.epi == Epi::BiasGelu);
+  double max_abs_dot = 0;  // max over outputs of Σk |x·ŵ|: the int4 rounding allowance
+  for (int64_t m = 0; m < c.M; ++m)
+    for (int64_t n = 0; n < c.N; ++n) {
+      double s = 0;
+      for (int64_t k = 0; k < c.K; ++k) s += std::abs(double(xh[m * c.K + k]) * w_eff[n * c.K + k]);
+      max_abs_dot = std::max(max_abs_dot, s);
+      float& v = want[m * c.N + n];
+      if (c.epi == Epi::Relu) v = std::max(v, 0.0f);
+      if (epi.residual) v = rh[m * c.N + n] + gh[n] * v;
+    }
+  const auto got = y.to_host();
+  const ErrorStats s = compare(got, want);
+  const bool y16 = c.y == DType::F16;
+  const double tol = 2e-6 * double(c.K) + 2e-6 + (y16 ? 1e-3 * s.max_ref : 0.0) +
+                     (c.fmt == ops::WeightFormat::I4 ? std::ldexp(max_abs_dot, -10) : 0.0);
+  std::printf("[ %s ] kernel %s, max|err| %.3g = %.3g of max|Y| %.3g, NMSE %.3g (bound %.3g)\n",
+              case_name({c, 0}).c_str(), ops::gemm_kernel_name(ops::gemm_plan(ctx, c.fmt, c.K, false).kernel),
+              s.max_abs, s.max_ref > 0 ? s.max_abs / s.max_ref : 0.0, s.max_ref, s.nmse, tol);
+  expect_close(got, want, tol, y16 ? 1e-6 : 1e-11, case_name({c, 0}));
+  EXPECT_EQ(y.corrupted_guards(), 0u) << "write outside Y";
+  EXPECT_EQ(x.corrupted_guards() + b.corrupted_guards() + g.corrupted_guards() + r.corrupted_guards(), 0u)
+      << "inputs modified";
+}
+
+std::vector<CCase> cases() {
+  using F = ops::WeightFormat;
+  std::vector<CCase> v;
+  for (F f : {F::F32, F::F16, F::I8, F::I4}) {
+    v.push_back({f, 33, 257, 68, Epi::Bias});                // tails in M, N and K (K < one 32-slice past 64)
+    v.push_back({f, 70, 45, 1028, Epi::BiasResidualGamma});  // many K-slices, a partial last one
+    v.push_back({f, 5, 9, 4, Epi::ResidualInPlace});         // smaller than one accumulator matrix
+  }
+  v.push_back({F::F32, 130, 96, 256, Epi::BiasGelu});
+  v.push_back({F::F16, 64, 129, 36, Epi::Relu});
+  v.push_back({F::I8, 40, 64, 300, Epi::BiasGelu, DType::F32, DType::F32, false});
+  v.push_back({F::I4, 21, 40, 200, Epi::Bias, DType::F32, DType::F32, false});
+  // fp16-storage activations: X through an RGBA16F view, R and Y fp16.
+  for (F f : {F::F32, F::I8}) {
+    v.push_back({f, 37, 50, 132, Epi::BiasGelu, DType::F16, DType::F16});
+    v.push_back({f, 37, 50, 132, Epi::ResidualInPlace, DType::F16, DType::F16});
+    v.push_back({f, 19, 33, 64, Epi::BiasResidualGamma, DType::F32, DType::F16});
+    v.push_back({f, 19, 33, 64, Epi::Bias, DType::F16, DType::F32});
+  }
+  return v;
+}
+
+INSTANTIATE_TEST_SUITE_P(Formats, GemmCoopMat, ::testing::ValuesIn(cases()), case_name);
+
+TEST(GemmCoopMatPlan, AskingWithoutTheExtensionNamesTheDevice) {
+  setenv("VGGT_EDGE_GEMM_KERNEL", "coopmat", 1);
+  Context& ctx = context();
+  if (!skip_without_coopmat(ctx)) {
+    // With the extension: the plan takes one of the device's shapes, and K % 4 != 0 is refused.
+    const ops::GemmPlan p = ops::gemm_plan(ctx, ops::WeightFormat::F32, 64, false);
+    EXPECT_EQ(p.kernel, ops::GemmKernel::CoopMat);
+    bool listed = false;
+    for (const auto& s : ctx.caps().coopmat_f16_f32) listed |= s.m == p.coopmat.m && s.n == p.coopmat.n && s.k == p.coopmat.k;
+    EXPECT_TRUE(listed) << p.coopmat.m << "x" << p.coopmat.n << "x" << p.coopmat.k;
+    try {
+      ops::gemm_plan(ctx, ops::WeightFormat::F32, 7, false);
+      FAIL() << "K=7 should be refused";
+    } catch (const Error& e) {
+      EXPECT_NE(std::string(e.what()).find("needs K % 4 == 0 (K=7)"), std::string::npos) << e.what();
+    }
+    return;
+  }
+  try {
+    ops::gemm_plan(ctx, ops::WeightFormat::F32, 64, false);
+    FAIL() << "coopmat should be refused on " << ctx.caps().name;
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("VGGT_EDGE_GEMM_KERNEL=coopmat: " + ctx.caps().name +
+                                         " has no usable VK_KHR_cooperative_matrix"),
+              std::string::npos)
+        << e.what();
+  }
+}
+
+TEST(GemmCoopMatPlan, CpuDevicesKeepTheRotateKernelByDefault) {
+  unsetenv("VGGT_EDGE_GEMM_KERNEL");
+  Context& ctx = context();
+  const ops::GemmPlan p = ops::gemm_plan(ctx, ops::WeightFormat::I8, 1024, false);
+  if (ctx.caps().vk_type == VK_PHYSICAL_DEVICE_TYPE_CPU)
+    EXPECT_EQ(p.kernel, ops::GemmKernel::Rotate) << "llvmpipe's cooperative matrix is lane-by-lane emulation";
+  else if (!skip_without_coopmat(ctx))
+    EXPECT_EQ(p.kernel, ops::GemmKernel::CoopMat) << "a GPU with cooperative matrix should take it";
+  else
+    EXPECT_EQ(p.kernel, ops::GemmKernel::Tiled);
+}
+
+}  // namespace
+}  // namespace vge::test
