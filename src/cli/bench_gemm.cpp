@@ -194,7 +194,11 @@ void bench_gemm(const GemmArgs& a) {
       {"epilogue", a.residual ? "bias+residual+layerscale" : (a.bias ? "bias" : "none")},
       {"kernel", ops::gemm_kernel_name(plan.kernel)},
       {"packed", w.view.packed_lanes != 0},
-      {"tile", std::to_string(plan.tile.tm) + "x" + std::to_string(plan.tile.tn)},
+      {"tile", std::to_string(plan.tile.tm) + "x" + std::to_string(plan.tile.tn) +
+                   (plan.kernel == ops::GemmKernel::CoopMat
+                        ? " of " + std::to_string(plan.coopmat.m) + "x" + std::to_string(plan.coopmat.n) + "x" +
+                              std::to_string(plan.coopmat.k) + " matrices"
+                        : std::string())},
       {"device", ctx.caps().name},
       {"weight_bytes", w.view.device_bytes()},
       {"repeat", a.repeat},
