@@ -16,9 +16,9 @@
 #include <cstdlib>
 
 #include "gemm_epilogue_cases.h"
+#include "gemm_test_weights.h"
 #include "ops/gemm.h"
 #include "ops/ref/reference.h"
-#include "quant/weight_quant.h"
 #include "support/gpu_fixture.h"
 
 namespace vge::test {
@@ -71,34 +71,11 @@ TEST_P(GemmCoopMat, MatchesReferenceOnFp16Operands) {
     for (int64_t k = 0; k < c.K; ++k) wh[n * c.K + k] = to_f16_grid(0.25f * wh[n * c.K + k] + 0.6f);
   if (c.y == DType::F16) rh = on_f16_grid(rh);
 
-  std::vector<float> w_eff;  // what the kernel multiplies by (after its fp16 staging)
-  ops::GemmWeightTensors wt;
-  switch (c.fmt) {
-    case ops::WeightFormat::F32:
-      wt = ops::upload_weight_f32(ctx, wh.data(), c.N, c.K, "w");
-      w_eff = wh;
-      break;
-    case ops::WeightFormat::F16: {
-      std::vector<uint16_t> h(wh.size());
-      for (size_t i = 0; i < wh.size(); ++i) h[i] = f32_to_f16(wh[i]);
-      wt = ops::upload_weight_f16(ctx, h.data(), c.N, c.K, "w");
-      w_eff = wh;
-      break;
-    }
-    case ops::WeightFormat::I8: {
-      const auto q = quant::quantize_int8(wh, c.N, c.K, c.variant);
-      wt = ops::upload_weight_i8(ctx, q.q.data(), q.scale.data(), q.mean.empty() ? nullptr : q.mean.data(), c.N, c.K,
-                                 "w");
-      w_eff = quant::dequantize(q);  // q is staged exactly; s and μ·Σk x are applied in fp32
-      break;
-    }
-    case ops::WeightFormat::I4: {
-      const auto q = quant::quantize_int4(wh, c.N, c.K, 32, c.variant);
-      wt = ops::upload_weight_i4(ctx, q.packed.data(), q.params.data(), c.N, c.K, 32, "w");
-      w_eff = on_f16_grid(quant::dequantize(q));
-      break;
-    }
-  }
+  TestWeight tw = upload_test_weight(ctx, c.fmt, wh, c.N, c.K, c.variant);
+  const ops::GemmWeightTensors& wt = tw.device;
+  // What the kernel multiplies by: int8 stages q exactly (s and μ·Σk x are applied in fp32),
+  // int4 stages q·s + o rounded to fp16; fp32 and fp16 weights are on the fp16 grid already.
+  std::vector<float> w_eff = c.fmt == ops::WeightFormat::I4 ? on_f16_grid(tw.values) : tw.values;
   EXPECT_EQ(wt.weight.packed_lanes, 0u) << "the coopmat kernel reads plain rows";
 
   const bool in_place = c.epi == Epi::ResidualInPlace;

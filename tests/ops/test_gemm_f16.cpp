@@ -14,9 +14,9 @@
 #include <cstdlib>
 
 #include "gemm_epilogue_cases.h"
+#include "gemm_test_weights.h"
 #include "ops/gemm.h"
 #include "ops/ref/reference.h"
-#include "quant/weight_quant.h"
 #include "support/gpu_fixture.h"
 
 namespace vge::test {
@@ -59,34 +59,9 @@ TEST_P(GemmF16Activations, MatchesReferenceOnRoundedInputs) {
   for (int64_t n = 0; n < c.N; n += 3)  // rows with an offset: int8's per-row mean is used
     for (int64_t k = 0; k < c.K; ++k) wh[n * c.K + k] = 0.25f * wh[n * c.K + k] + 0.6f;
 
-  std::vector<float> w_eff;
-  ops::GemmWeightTensors wt;
-  switch (c.fmt) {
-    case ops::WeightFormat::F32:
-      wt = ops::upload_weight_f32(ctx, wh.data(), c.N, c.K, "w");
-      w_eff = wh;
-      break;
-    case ops::WeightFormat::F16: {
-      std::vector<uint16_t> h(wh.size());
-      for (size_t i = 0; i < wh.size(); ++i) h[i] = f32_to_f16(wh[i]);
-      wt = ops::upload_weight_f16(ctx, h.data(), c.N, c.K, "w");
-      w_eff = stored_as(wh, DType::F16);
-      break;
-    }
-    case ops::WeightFormat::I8: {
-      const auto q = quant::quantize_int8(wh, c.N, c.K, true);
-      wt = ops::upload_weight_i8(ctx, q.q.data(), q.scale.data(), q.mean.empty() ? nullptr : q.mean.data(), c.N, c.K,
-                                 "w");
-      w_eff = quant::dequantize(q);
-      break;
-    }
-    case ops::WeightFormat::I4: {
-      const auto q = quant::quantize_int4(wh, c.N, c.K, 32, true);
-      wt = ops::upload_weight_i4(ctx, q.packed.data(), q.params.data(), c.N, c.K, 32, "w");
-      w_eff = quant::dequantize(q);
-      break;
-    }
-  }
+  const TestWeight tw = upload_test_weight(ctx, c.fmt, wh, c.N, c.K);  // int8 with means, int4 g32 with offsets
+  const ops::GemmWeightTensors& wt = tw.device;
+  const std::vector<float>& w_eff = tw.values;
 
   const bool in_place = c.epi == Epi::ResidualInPlace;
   GuardedTensor x(ctx, {c.M, c.K}, &xh, c.x), b(ctx, {c.N}, &bh), g(ctx, {c.N}, &gh), r(ctx, {c.M, c.N}, &rh, c.y),

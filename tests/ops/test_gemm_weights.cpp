@@ -10,9 +10,9 @@
 #include <cstdlib>
 
 #include "gemm_epilogue_cases.h"
+#include "gemm_test_weights.h"
 #include "ops/gemm.h"
 #include "ops/ref/reference.h"
-#include "quant/weight_quant.h"
 #include "support/gpu_fixture.h"
 
 namespace vge::test {
@@ -53,43 +53,19 @@ TEST_P(GemmWeights, MatchesReferenceWithItsOwnWeights) {
     for (int64_t k = 0; k < c.K; ++k) wh[n * c.K + k] = 0.25f * wh[n * c.K + k] + 0.6f;
 
   std::vector<float> w_eff;
-  ops::GemmWeightTensors quantised;
+  TestWeight quantised;
   Tensor plain;
   ops::GemmWeight w;
-  switch (c.fmt) {
-    case ops::WeightFormat::F32:
-      w_eff = wh;
-      if (c.variant) {
-        quantised = ops::upload_weight_f32(ctx, wh.data(), c.N, c.K, "w");
-        w = quantised.weight;
-      } else {
-        plain = Tensor::from_host(ctx, {c.N, c.K}, wh.data(), "w");
-        w = plain.view();
-      }
-      break;
-    case ops::WeightFormat::F16: {
-      std::vector<uint16_t> h(wh.size());
-      w_eff.resize(wh.size());
-      for (size_t i = 0; i < wh.size(); ++i) w_eff[i] = f16_to_f32(h[i] = f32_to_f16(wh[i]));
-      quantised = ops::upload_weight_f16(ctx, h.data(), c.N, c.K, "w");
-      w = quantised.weight;
-      break;
-    }
-    case ops::WeightFormat::I8: {
-      const auto q = quant::quantize_int8(wh, c.N, c.K, c.variant);
-      EXPECT_EQ(!q.mean.empty(), c.variant) << "offset rows should use a mean exactly when allowed";
-      quantised = ops::upload_weight_i8(ctx, q.q.data(), q.scale.data(), q.mean.empty() ? nullptr : q.mean.data(), c.N,
-                                        c.K, "w");
-      w = quantised.weight;
-      w_eff = quant::dequantize(q);
-      break;
-    }
-    case ops::WeightFormat::I4: {
-      const auto q = quant::quantize_int4(wh, c.N, c.K, c.group, c.variant);
-      quantised = ops::upload_weight_i4(ctx, q.packed.data(), q.params.data(), c.N, c.K, c.group, "w");
-      w = quantised.weight;
-      w_eff = quant::dequantize(q);
-      break;
+  if (c.fmt == ops::WeightFormat::F32 && !c.variant) {  // the [N, K] tensor as is
+    plain = Tensor::from_host(ctx, {c.N, c.K}, wh.data(), "w");
+    w = plain.view();
+    w_eff = wh;
+  } else {
+    quantised = upload_test_weight(ctx, c.fmt, wh, c.N, c.K, c.variant, c.group);
+    w = quantised.device.weight;
+    w_eff = quantised.values;
+    if (c.fmt == ops::WeightFormat::I8) {
+      EXPECT_EQ(quantised.device.weight.has_mean, c.variant) << "offset rows should use a mean exactly when allowed";
     }
   }
   EXPECT_EQ(w.packed_lanes != 0, std::string(c.kernel) == "rotate" && (c.fmt != ops::WeightFormat::F32 || c.variant))
