@@ -105,7 +105,7 @@ void bench_gemm(const GemmArgs& a) {
 
   Context ctx;
   const BenchWeight w = make_weight(ctx, a, fmt, wh);
-  const ops::GemmPlan plan = ops::gemm_plan(ctx, fmt, a.k, a.residual);
+  const ops::GemmPlan plan = ops::gemm_plan(ctx, fmt, a.k, a.residual, act);
   Tensor x = Tensor::from_host(ctx, {a.m, a.k}, xh.data(), "x", act);
   Tensor b = Tensor::from_host(ctx, {a.n}, bh.data(), "b");
   Tensor gamma = Tensor::from_host(ctx, {a.n}, gh.data(), "gamma");

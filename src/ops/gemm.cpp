@@ -68,17 +68,29 @@ std::string choose_coopmat_shape(const Context& ctx, int64_t K, const GemmTile& 
   return "";
 }
 
+// VGGT_EDGE_GEMM_PRECISION: may the GEMM round fp32 operands to fp16 (the coopmat kernel)?
+bool fp16_operands_allowed() {
+  const char* env = std::getenv("VGGT_EDGE_GEMM_PRECISION");
+  if (!env || !*env || std::string(env) == "fp32") return false;
+  if (std::string(env) == "fp16") return true;
+  throw Error(std::string("VGGT_EDGE_GEMM_PRECISION=") + env + ": expected fp32 (operands as stored) or fp16");
+}
+
 }  // namespace
 
-GemmPlan gemm_plan(const Context& ctx, WeightFormat format, int64_t K, bool residual) {
+GemmPlan gemm_plan(const Context& ctx, WeightFormat format, int64_t K, bool residual, DType x) {
   GemmPlan p;
   p.lanes = subgroup_width(ctx);
   const bool cpu = ctx.caps().vk_type == VK_PHYSICAL_DEVICE_TYPE_CPU;
   const bool rotate_ok = rotate_supported(ctx, K);
   const std::string coop_why = choose_coopmat_shape(ctx, K, kCoopDefaultTile, &p.coopmat);
   // On CPU devices the register-blocked rotate kernel wins, cooperative matrix or not (lavapipe
-  // emulates it lane by lane).
-  p.kernel = cpu && rotate_ok ? GemmKernel::Rotate : coop_why.empty() ? GemmKernel::CoopMat : GemmKernel::Tiled;
+  // emulates it lane by lane). The coopmat kernel stages X and Ŵ as fp16: exact for an fp16 X
+  // with fp16 or int8 weights, a rounding the caller must allow otherwise.
+  const bool fp16_exact = x == DType::F16 && (format == WeightFormat::F16 || format == WeightFormat::I8);
+  const bool allow_fp16 = fp16_operands_allowed();  // checked on every device: a typo is an error
+  const bool coop_auto = coop_why.empty() && (fp16_exact || allow_fp16);
+  p.kernel = cpu && rotate_ok ? GemmKernel::Rotate : coop_auto ? GemmKernel::CoopMat : GemmKernel::Tiled;
   if (const char* env = std::getenv("VGGT_EDGE_GEMM_KERNEL"); env && *env) {
     const std::string v = env;
     if (v == "rotate") {
@@ -202,7 +214,7 @@ void linear(Recorder& rec, const TensorView& x, const GemmWeight& w, const Tenso
 
   Context& ctx = rec.ctx();
   const auto& caps = ctx.caps();
-  const GemmPlan plan = gemm_plan(ctx, w.format, K, epi.residual != nullptr);
+  const GemmPlan plan = gemm_plan(ctx, w.format, K, epi.residual != nullptr, x.dtype);
   const bool f32 = w.format == WeightFormat::F32;
   const bool x_f16 = x.dtype == DType::F16, y_f16 = y.dtype == DType::F16;
   require(plan.kernel != GemmKernel::KSplit || (!x_f16 && !y_f16), "linear",

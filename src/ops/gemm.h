@@ -8,8 +8,11 @@
 // One op, four kernels, chosen per device (gemm_plan):
 //   rotate   shaders/gemm_rotate.comp  register tiles, lanes split N and walk K in a lane-rotated
 //                                      order (no cross-lane traffic): CPU devices (llvmpipe), K % 4 == 0
-//   coopmat  shaders/gemm_coopmat.comp VK_KHR_cooperative_matrix, fp16 products, fp32 sums: GPUs
-//                                      that report a subgroup fp16×fp16+fp32 shape, K % 4 == 0
+//   coopmat  shaders/gemm_coopmat.comp VK_KHR_cooperative_matrix, fp16 operands, fp32 sums: GPUs
+//                                      that report a subgroup fp16×fp16+fp32 shape, K % 4 == 0, where
+//                                      fp16 operands lose nothing (X F16, weights F16 or int8) or the
+//                                      caller allows rounding them (VGGT_EDGE_GEMM_PRECISION=fp16; the
+//                                      default fp32 keeps fp32 operands, as torch's "highest")
 //   tiled    shaders/gemm_tiled.comp   shared-memory tiles: other GPUs, and K % 4 != 0
 //   ksplit   shaders/gemm.comp         the first llvmpipe design (lanes split K): fp32, no residual;
 //                                      only when asked for (benchmark comparisons)
@@ -56,9 +59,9 @@ struct GemmPlan {
   uint32_t lanes = 8;  // rotate, ksplit, coopmat: the subgroup size (rotate, ksplit: one subgroup per workgroup)
   CoopMatShape coopmat;  // coopmat: the device's M×N×K shape used
 };
-// The device's choice for a weight format and K (see the header comment); throws when an
-// override asks for a kernel that cannot run the case.
-GemmPlan gemm_plan(const Context& ctx, WeightFormat format, int64_t K, bool residual);
+// The device's choice for a weight format, K and X's dtype (see the header comment); throws when
+// an override asks for a kernel that cannot run the case.
+GemmPlan gemm_plan(const Context& ctx, WeightFormat format, int64_t K, bool residual, DType x = DType::F32);
 
 struct LinearEpilogue {
   Activation act = Activation::None;

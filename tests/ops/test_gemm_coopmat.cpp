@@ -173,16 +173,40 @@ TEST(GemmCoopMatPlan, AskingWithoutTheExtensionNamesTheDevice) {
   }
 }
 
-TEST(GemmCoopMatPlan, CpuDevicesKeepTheRotateKernelByDefault) {
+TEST(GemmCoopMatPlan, PickedByDefaultOnlyWhereFp16OperandsAreExact) {
+  unsetenv("VGGT_EDGE_GEMM_KERNEL");
+  unsetenv("VGGT_EDGE_GEMM_PRECISION");
+  Context& ctx = context();
+  using F = ops::WeightFormat;
+  auto kernel = [&](F f, DType x) { return ops::gemm_plan(ctx, f, 1024, false, x).kernel; };
+  if (ctx.caps().vk_type == VK_PHYSICAL_DEVICE_TYPE_CPU) {
+    // llvmpipe's cooperative matrix is lane-by-lane emulation: the rotate kernel whatever the case.
+    for (F f : {F::F32, F::F16, F::I8, F::I4})
+      for (DType x : {DType::F32, DType::F16}) EXPECT_EQ(kernel(f, x), ops::GemmKernel::Rotate);
+    return;
+  }
+  const auto coop_or_tiled = skip_without_coopmat(ctx) ? ops::GemmKernel::Tiled : ops::GemmKernel::CoopMat;
+  EXPECT_EQ(kernel(F::F16, DType::F16), coop_or_tiled) << "fp16 X · fp16 W: nothing to round";
+  EXPECT_EQ(kernel(F::I8, DType::F16), coop_or_tiled) << "fp16 X · int8 q: nothing to round";
+  EXPECT_EQ(kernel(F::F32, DType::F32), ops::GemmKernel::Tiled) << "fp32 operands stay fp32 by default";
+  EXPECT_EQ(kernel(F::I8, DType::F32), ops::GemmKernel::Tiled);
+  EXPECT_EQ(kernel(F::I4, DType::F16), ops::GemmKernel::Tiled) << "q·s + o would be rounded";
+  setenv("VGGT_EDGE_GEMM_PRECISION", "fp16", 1);
+  EXPECT_EQ(kernel(F::F32, DType::F32), coop_or_tiled) << "rounding allowed";
+  unsetenv("VGGT_EDGE_GEMM_PRECISION");
+}
+
+TEST(GemmCoopMatPlan, PrecisionSettingIsChecked) {
+  setenv("VGGT_EDGE_GEMM_PRECISION", "tf32", 1);
   unsetenv("VGGT_EDGE_GEMM_KERNEL");
   Context& ctx = context();
-  const ops::GemmPlan p = ops::gemm_plan(ctx, ops::WeightFormat::I8, 1024, false);
-  if (ctx.caps().vk_type == VK_PHYSICAL_DEVICE_TYPE_CPU)
-    EXPECT_EQ(p.kernel, ops::GemmKernel::Rotate) << "llvmpipe's cooperative matrix is lane-by-lane emulation";
-  else if (!skip_without_coopmat(ctx))
-    EXPECT_EQ(p.kernel, ops::GemmKernel::CoopMat) << "a GPU with cooperative matrix should take it";
-  else
-    EXPECT_EQ(p.kernel, ops::GemmKernel::Tiled);
+  try {
+    ops::gemm_plan(ctx, ops::WeightFormat::F32, 64, false);
+    FAIL() << "tf32 should be refused";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("VGGT_EDGE_GEMM_PRECISION=tf32: expected fp32"), std::string::npos) << e.what();
+  }
+  unsetenv("VGGT_EDGE_GEMM_PRECISION");
 }
 
 }  // namespace
