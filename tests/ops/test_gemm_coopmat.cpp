@@ -144,6 +144,27 @@ std::vector<CCase> cases() {
 
 INSTANTIATE_TEST_SUITE_P(Formats, GemmCoopMat, ::testing::ValuesIn(cases()), case_name);
 
+TEST(GemmCoopMatLarge, SplitsRowsAcrossBindings) {
+  // X of 128 MiB + 100 rows fp32: two bindings, the second chunk starting mid-way through the
+  // kernel's row tiles of the first (chunk offsets are rows, not tiles).
+  setenv("VGGT_EDGE_GEMM_KERNEL", "coopmat", 1);
+  Context& ctx = context();
+  if (skip_without_coopmat(ctx)) GTEST_SKIP() << ctx.caps().name << " has no VK_KHR_cooperative_matrix fp16 shapes";
+  const int64_t K = 1024, N = 4;
+  const int64_t M = int64_t(ctx.caps().max_storage_buffer_range / (4 * K)) + 100;
+  const auto xh = on_f16_grid(random_floats(M * K, test_seed())), wh = on_f16_grid(random_floats(N * K, test_seed() + 1));
+  GuardedTensor x(ctx, {M, K}, &xh), y(ctx, {M, N});
+  const TestWeight w = upload_test_weight(ctx, ops::WeightFormat::F32, wh, N, K);
+  Recorder rec(ctx);
+  ops::linear(rec, x, w.device.weight, nullptr, y);
+  EXPECT_EQ(rec.pending(), 2u) << "X should take exactly two bindings";
+  rec.run();
+  std::vector<float> want(M * N);
+  ref::linear(xh, wh, {}, M, N, K, want, false);
+  expect_close(y.to_host(), want, 2e-6 * double(K) + 2e-6, 1e-11, "coopmat 32868x4x1024");
+  EXPECT_EQ(y.corrupted_guards() + x.corrupted_guards(), 0u);
+}
+
 TEST(GemmCoopMatPlan, AskingWithoutTheExtensionNamesTheDevice) {
   setenv("VGGT_EDGE_GEMM_KERNEL", "coopmat", 1);
   Context& ctx = context();
