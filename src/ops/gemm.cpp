@@ -26,10 +26,25 @@ constexpr uint32_t kTiledBK = 16;
 
 uint32_t tiled_wg(const Context& ctx) { return ctx.caps().max_workgroup_invocations >= 256 ? 16 : 8; }
 
-// Register tiles measured best on llvmpipe (Mesa 22.3, 8 lanes, AVX-512 Zen 4; see the issue-3
-// note): every texel fetch is a call of ~45 instructions, so tiles are as large as spilling allows.
-GemmTile default_rotate_tile(WeightFormat f) {
-  switch (f) {
+// Mesa's major version from driverInfo ("Mesa 25.0.7-2+deb13u1 (LLVM 19.1.7)"), 0 if not Mesa.
+int mesa_major(const DeviceCaps& caps) {
+  int major = 0;
+  return std::sscanf(caps.driver_info.c_str(), "Mesa %d.", &major) == 1 ? major : 0;
+}
+
+// Register tiles measured best on llvmpipe (8 lanes, AVX-512 Zen 4, 1374x1024x1024, best of 2
+// medians of 3: the issue-3 notes). Every texel fetch is a call of ~45 instructions, so tiles
+// are as large as the JIT keeps in registers, and where that ends moves between Mesa/LLVM
+// versions, not monotonically: Mesa 25.0 runs fp32 16x16 at 6.8 GFLOP/s and 8x4 at 23 (its
+// 16x16 accumulators go to scratch memory); Mesa 22.3 runs 16x16 at 55 and 8x8 at 40.
+GemmTile default_rotate_tile(WeightFormat f, const DeviceCaps& caps) {
+  const int mesa = mesa_major(caps);
+  if (mesa >= 23 && mesa <= 25) return {8, 4};  // measured on 25.0.7 (LLVM 19); 23-24 unmeasured
+  if (mesa >= 26) {                             // measured on 26.2.6 (LLVM 22)
+    if (f == WeightFormat::I8) return {8, 16};
+    return {16, 16};
+  }
+  switch (f) {  // Mesa 22.3.6 (LLVM 15), Debian 12; also where the driver is not Mesa
     case WeightFormat::F32: return {16, 16};
     case WeightFormat::F16: return {16, 8};   // its dequantised 8-value chunks spill at 16 columns
     case WeightFormat::I8: return {16, 16};
@@ -110,7 +125,7 @@ GemmPlan gemm_plan(const Context& ctx, WeightFormat format, int64_t K, bool resi
       throw Error("VGGT_EDGE_GEMM_KERNEL=" + v + ": expected rotate, coopmat, tiled or ksplit");
     }
   }
-  p.tile = p.kernel == GemmKernel::Rotate    ? default_rotate_tile(format)
+  p.tile = p.kernel == GemmKernel::Rotate    ? default_rotate_tile(format, ctx.caps())
            : p.kernel == GemmKernel::CoopMat ? kCoopDefaultTile
                                              : GemmTile{4, 4};
   if (const char* env = std::getenv("VGGT_EDGE_GEMM_TILE"); env && *env) {
