@@ -15,19 +15,22 @@
 set(VGGT_EDGE_SHADER_ENV "vulkan1.1" CACHE STRING "glslc --target-env")
 set(VGGT_EDGE_PREBUILT_DIR "${PROJECT_SOURCE_DIR}/shaders/prebuilt")
 
-# Does ${GLSLC} know GL_KHR_cooperative_matrix?
+# The compiler flags of every shader (also hashed into prebuilt shaders: a change of them makes
+# the prebuilt SPIR-V stale). -I: includes are relative to shaders/.
+set(VGGT_EDGE_GLSLC_FLAGS --target-env=${VGGT_EDGE_SHADER_ENV} -fshader-stage=compute -Werror -O)
+
+# Does ${GLSLC} compile our cooperative-matrix shader? (The probe is the shader itself: a glslang
+# that knows the extension but not everything the shader uses must fall back, not fail.)
 if(NOT DEFINED CACHE{VGGT_EDGE_GLSLC_COOPMAT})
-  set(probe "${CMAKE_BINARY_DIR}/glslc_coopmat_probe.comp")
-  file(WRITE "${probe}" "#version 450\n#extension GL_KHR_cooperative_matrix : require\n#extension GL_KHR_memory_scope_semantics : require\nlayout(local_size_x = 32) in;\nvoid main() { coopmat<float, gl_ScopeSubgroup, 16, 16, gl_MatrixUseAccumulator> c = coopmat<float, gl_ScopeSubgroup, 16, 16, gl_MatrixUseAccumulator>(0.0); }\n")
-  execute_process(COMMAND ${GLSLC} --target-env=${VGGT_EDGE_SHADER_ENV} -fshader-stage=compute -o "${probe}.spv" "${probe}"
+  execute_process(COMMAND ${GLSLC} ${VGGT_EDGE_GLSLC_FLAGS} -I "${PROJECT_SOURCE_DIR}/shaders" -DWFMT_F16 -DYFMT_F16
+                          -o "${CMAKE_BINARY_DIR}/glslc_coopmat_probe.spv" "${PROJECT_SOURCE_DIR}/shaders/gemm_coopmat.comp"
                   RESULT_VARIABLE rc OUTPUT_QUIET ERROR_QUIET)
   if(rc EQUAL 0)
-    set(VGGT_EDGE_GLSLC_COOPMAT ON CACHE BOOL "glslc compiles GL_KHR_cooperative_matrix")
+    set(VGGT_EDGE_GLSLC_COOPMAT ON CACHE BOOL "glslc compiles shaders/gemm_coopmat.comp (else shaders/prebuilt/)")
   else()
-    set(VGGT_EDGE_GLSLC_COOPMAT OFF CACHE BOOL "glslc compiles GL_KHR_cooperative_matrix")
+    set(VGGT_EDGE_GLSLC_COOPMAT OFF CACHE BOOL "glslc compiles shaders/gemm_coopmat.comp (else shaders/prebuilt/)")
   endif()
-  message(STATUS "glslc compiles GL_KHR_cooperative_matrix: ${VGGT_EDGE_GLSLC_COOPMAT}"
-                 " (${VGGT_EDGE_GLSLC_COOPMAT}: from source; OFF: shaders/prebuilt/)")
+  message(STATUS "glslc compiles GL_KHR_cooperative_matrix: ${VGGT_EDGE_GLSLC_COOPMAT} (OFF: shaders/prebuilt/ is embedded)")
 endif()
 
 # The files a shader is built from: the source and, recursively, its #include "..." files.
@@ -37,9 +40,14 @@ function(vggt_edge_shader_sources source out_var)
   while(todo)
     list(POP_FRONT todo f)
     file(STRINGS "${f}" lines REGEX "^#include \"[^\"]+\"")
+    get_filename_component(dir "${f}" DIRECTORY)
     foreach(l IN LISTS lines)
       string(REGEX REPLACE "^#include \"([^\"]+)\".*" "\\1" inc "${l}")
-      set(path "${CMAKE_CURRENT_SOURCE_DIR}/${inc}")
+      # As glslc: next to the including file first, then the -I directory (shaders/).
+      set(path "${dir}/${inc}")
+      if(NOT EXISTS "${path}")
+        set(path "${CMAKE_CURRENT_SOURCE_DIR}/${inc}")
+      endif()
       if(NOT path IN_LIST files)
         list(APPEND files "${path}")
         list(APPEND todo "${path}")
@@ -52,7 +60,8 @@ endfunction()
 # What a prebuilt shader was compiled from: sources (relative to the project), defines, flags.
 function(vggt_edge_shader_hash source defs out_var)
   vggt_edge_shader_sources("${source}" files)
-  set(text "glslc --target-env=${VGGT_EDGE_SHADER_ENV} -fshader-stage=compute -Werror -O ${defs}\n")
+  string(JOIN " " flags ${VGGT_EDGE_GLSLC_FLAGS} ${defs})
+  set(text "glslc ${flags}\n")
   foreach(f IN LISTS files)
     file(SHA256 "${f}" h)
     file(RELATIVE_PATH rel "${PROJECT_SOURCE_DIR}" "${f}")
@@ -96,8 +105,7 @@ function(vggt_edge_shader name source)
   add_custom_command(
     OUTPUT "${out}"
     COMMAND ${CMAKE_COMMAND} -E make_directory "${CMAKE_CURRENT_BINARY_DIR}/spv"
-    COMMAND ${GLSLC} --target-env=${VGGT_EDGE_SHADER_ENV} -fshader-stage=compute
-            -Werror -O -I "${CMAKE_CURRENT_SOURCE_DIR}" ${defs}
+    COMMAND ${GLSLC} ${VGGT_EDGE_GLSLC_FLAGS} -I "${CMAKE_CURRENT_SOURCE_DIR}" ${defs}
             -MD -MF "${out}.d" -mfmt=c -o "${out}" "${src}"
     DEPENDS "${src}"
     DEPFILE "${out}.d"

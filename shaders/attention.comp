@@ -24,6 +24,7 @@
 // Spec:       0 local_size_x = S (subgroup size), 1 R (queries / workgroup), 2 HEAD_DIM (multiple of 4),
 //             3 KT (keys per lane per block: a block is KT·S keys)
 // Dispatch:   x = ceil(Nq / R), y = heads, z = batches (frames for frame attention, 1 for global)
+#extension GL_EXT_samplerless_texture_functions : require  // textureBuffer (samplerBuffer: invalid in SPIR-V 1.6)
 #extension GL_KHR_shader_subgroup_basic : require
 #extension GL_KHR_shader_subgroup_arithmetic : require
 #extension GL_KHR_shader_subgroup_shuffle : require
@@ -33,9 +34,9 @@ layout(constant_id = 1) const uint R = 4;
 layout(constant_id = 2) const uint HEAD_DIM = 64;
 layout(constant_id = 3) const uint KT = 2;
 
-layout(binding = 0) uniform samplerBuffer Qt;
-layout(binding = 1) uniform samplerBuffer Kt;
-layout(binding = 2) uniform samplerBuffer Vt;
+layout(binding = 0) uniform textureBuffer Qt;
+layout(binding = 1) uniform textureBuffer Kt;
+layout(binding = 2) uniform textureBuffer Vt;
 layout(std430, binding = 3) writeonly buffer O { float o[]; };
 
 layout(push_constant) uniform Push {
@@ -55,7 +56,7 @@ const uint S = gl_WorkGroupSize.x;
 const uint DC = (CHUNKS + S - 1u) / S;
 const float NEG_BIG = -3.402823466e38;
 
-vec4 fetch(samplerBuffer t, uint float_index) { return texelFetch(t, int(float_index >> 2)); }
+vec4 fetch(textureBuffer t, uint float_index) { return texelFetch(t, int(float_index >> 2)); }
 
 // Maximum over the subgroup from S broadcasts: llvmpipe lowers subgroupMax to a loop over the
 // lanes, and a shuffle with a lane-varying source (an xor butterfly) to one as well, while a

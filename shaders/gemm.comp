@@ -16,6 +16,7 @@
 // Push:       GemmPush (src/ops/gemm.h); this kernel reads M, N, K, ldy and flags bit 0 (bias)
 // Spec:       0 local_size_x (= subgroup size S), 1 TM, 2 TN, 3 ACT (0 none, 1 GELU erf, 2 ReLU)
 // Dispatch:   x = ceil(N / TN), y = ceil(M / TM).
+#extension GL_EXT_samplerless_texture_functions : require  // textureBuffer (samplerBuffer: invalid in SPIR-V 1.6)
 #extension GL_GOOGLE_include_directive : require
 #extension GL_KHR_shader_subgroup_arithmetic : require
 #include "common/activations.glsl"
@@ -25,8 +26,8 @@ layout(constant_id = 1) const uint TM = 4;
 layout(constant_id = 2) const uint TN = 4;
 layout(constant_id = 3) const uint ACT = 0;
 
-layout(binding = 0) uniform samplerBuffer Xt;
-layout(binding = 1) uniform samplerBuffer Wt;
+layout(binding = 0) uniform textureBuffer Xt;
+layout(binding = 1) uniform textureBuffer Wt;
 layout(std430, binding = 2) readonly buffer Bias { float bias[]; };
 layout(std430, binding = 3) writeonly buffer Y { float y[]; };
 

@@ -29,6 +29,7 @@
 //             (a shape the device reports), 5 WGM, 6 WGN, 7 TMC, 8 TNC, 9 KSTEPS (BK = KSTEPS·CM_K,
 //             a multiple of 32), 10 ACT
 // Dispatch:   x = ceil(N / BN), y = ceil(M / BM).
+#extension GL_EXT_samplerless_texture_functions : require  // textureBuffer (samplerBuffer: invalid in SPIR-V 1.6)
 #extension GL_GOOGLE_include_directive : require
 #extension GL_KHR_cooperative_matrix : require
 #extension GL_KHR_memory_scope_semantics : require  // gl_ScopeSubgroup (the shader then uses the Vulkan memory model)
@@ -59,23 +60,23 @@ const uint BK = KSTEPS * CM_K;
 // start in different shared-memory banks.
 const uint LDS = BK + 8u;
 
-layout(binding = 0) uniform samplerBuffer Xt;
+layout(binding = 0) uniform textureBuffer Xt;
 #if defined(WFMT_F32)
-layout(binding = 1) uniform samplerBuffer Wt;
+layout(binding = 1) uniform textureBuffer Wt;
 #define KC 4u
 #elif defined(WFMT_F16)
-layout(binding = 1) uniform usamplerBuffer Wt;
+layout(binding = 1) uniform utextureBuffer Wt;
 #define KC 8u
 #elif defined(WFMT_I8)
-layout(binding = 1) uniform usamplerBuffer Wt;
+layout(binding = 1) uniform utextureBuffer Wt;
 #define KC 16u
 #elif defined(WFMT_I4)
-layout(binding = 1) uniform usamplerBuffer Wt;
+layout(binding = 1) uniform utextureBuffer Wt;
 #define KC 32u
 #else
 #error "define one of WFMT_F32, WFMT_F16, WFMT_I8, WFMT_I4"
 #endif
-layout(binding = 2) uniform usamplerBuffer Gt;
+layout(binding = 2) uniform utextureBuffer Gt;
 layout(std430, binding = 3) readonly buffer Bias { float bias[]; };
 layout(std430, binding = 4) readonly buffer Chan { float chan[]; };
 layout(std430, binding = 5) readonly buffer Gamma { float gamma[]; };

@@ -43,6 +43,7 @@
 // Push:       GemmPush (src/ops/gemm.h): M, N, K, ldy, ldr, w_words, groups, group_size, flags
 // Spec:       0 local_size_x = S (the subgroup size), 1 TM, 2 TN, 3 ACT (0 none, 1 GELU erf, 2 ReLU)
 // Dispatch:   x = ceil(M / TM), y = ceil(N / (TN·S)).
+#extension GL_EXT_samplerless_texture_functions : require  // textureBuffer (samplerBuffer: invalid in SPIR-V 1.6)
 #extension GL_GOOGLE_include_directive : require
 #ifdef YFMT_F16
 #extension GL_EXT_shader_16bit_storage : require
@@ -56,31 +57,31 @@ layout(constant_id = 2) const uint TN = 2;
 layout(constant_id = 3) const uint ACT = 0;
 const uint S = gl_WorkGroupSize.x;
 
-layout(binding = 0) uniform samplerBuffer Xt;
+layout(binding = 0) uniform textureBuffer Xt;
 #if defined(WFMT_F32)
-layout(binding = 1) uniform samplerBuffer Wt;
+layout(binding = 1) uniform textureBuffer Wt;
 #define WRAW vec4
 #define KC 4
 #define WVAL(j, kk) wv[j][kk]
 #elif defined(WFMT_F16)
-layout(binding = 1) uniform usamplerBuffer Wt;
+layout(binding = 1) uniform utextureBuffer Wt;
 #define WRAW uvec4
 #define KC 8
 #define WVAL(j, kk) unpackHalf2x16(wv[j][(kk) / 2u])[(kk) % 2u]
 #elif defined(WFMT_I8)
-layout(binding = 1) uniform usamplerBuffer Wt;
+layout(binding = 1) uniform utextureBuffer Wt;
 #define WRAW uvec4
 #define KC 16
 #define WVAL(j, kk) float(bitfieldExtract(int(wv[j][(kk) / 4u]), int(8u * ((kk) % 4u)), 8))
 #elif defined(WFMT_I4)
-layout(binding = 1) uniform usamplerBuffer Wt;
+layout(binding = 1) uniform utextureBuffer Wt;
 #define WRAW uvec4
 #define KC 32
 #define WVAL(j, kk) fma(float(bitfieldExtract(int(wv[j][(kk) / 8u]), int(4u * ((kk) % 8u)), 4)), gs[j].x, gs[j].y)
 #else
 #error "define one of WFMT_F32, WFMT_F16, WFMT_I8, WFMT_I4"
 #endif
-layout(binding = 2) uniform usamplerBuffer Gt;
+layout(binding = 2) uniform utextureBuffer Gt;
 layout(std430, binding = 3) readonly buffer Bias { float bias[]; };
 layout(std430, binding = 4) readonly buffer Chan { float chan[]; };
 layout(std430, binding = 5) readonly buffer Gamma { float gamma[]; };

@@ -22,6 +22,7 @@
 // Push:       GemmPush (src/ops/gemm.h)
 // Spec:       0 WG (local size x = y), 1 TM, 2 TN, 3 ACT, 4 BK
 // Dispatch:   x = ceil(N / (WG·TN)), y = ceil(M / (WG·TM)).
+#extension GL_EXT_samplerless_texture_functions : require  // textureBuffer (samplerBuffer: invalid in SPIR-V 1.6)
 #extension GL_GOOGLE_include_directive : require
 #ifdef YFMT_F16
 #extension GL_EXT_shader_16bit_storage : require
@@ -35,13 +36,13 @@ layout(constant_id = 2) const uint TN = 4;
 layout(constant_id = 3) const uint ACT = 0;
 layout(constant_id = 4) const uint BK = 16;
 
-layout(binding = 0) uniform samplerBuffer Xt;
+layout(binding = 0) uniform textureBuffer Xt;
 #ifdef WFMT_F32
-layout(binding = 1) uniform samplerBuffer Wt;
+layout(binding = 1) uniform textureBuffer Wt;
 #else
-layout(binding = 1) uniform usamplerBuffer Wt;
+layout(binding = 1) uniform utextureBuffer Wt;
 #endif
-layout(binding = 2) uniform usamplerBuffer Gt;
+layout(binding = 2) uniform utextureBuffer Gt;
 layout(std430, binding = 3) readonly buffer Bias { float bias[]; };
 layout(std430, binding = 4) readonly buffer Chan { float chan[]; };
 layout(std430, binding = 5) readonly buffer Gamma { float gamma[]; };

@@ -14,9 +14,10 @@
 // Why segments: lavapipe runs invocations as SIMD lanes and has no vector integer division, so the
 // seven div/mods of a per-element unravel cost more than the copy itself (0.16 GB/s measured in the
 // 1B profile); per segment they are paid once for C values.
+#extension GL_EXT_samplerless_texture_functions : require  // textureBuffer (samplerBuffer: invalid in SPIR-V 1.6)
 layout(local_size_x_id = 0) in;
 
-layout(binding = 0) uniform samplerBuffer X;
+layout(binding = 0) uniform textureBuffer X;
 layout(std430, binding = 1) writeonly buffer Col { float col[]; };
 
 layout(push_constant) uniform Push {

@@ -30,13 +30,14 @@
 //             chunks = D/4 (VEC4) or D; t = step (0..k); t == k is the final reduction.
 // Spec:       0 local_size_x (= subgroup size S), 1 ROWS (rows per register block, <= S)
 // Dispatch:   steps t < k: x = groups (= ceil(N / rows_per_group)); final step t == k: x = 1.
+#extension GL_EXT_samplerless_texture_functions : require  // textureBuffer (samplerBuffer: invalid in SPIR-V 1.6)
 #extension GL_KHR_shader_subgroup_arithmetic : require
 #extension GL_KHR_shader_subgroup_basic : require
 
 layout(local_size_x_id = 0) in;
 layout(constant_id = 1) const uint ROWS = 4;
 
-layout(binding = 0) uniform samplerBuffer Xt;
+layout(binding = 0) uniform textureBuffer Xt;
 layout(std430, binding = 1) buffer MinDist { float min_dist[]; };
 layout(std430, binding = 2) buffer Partial { uvec2 partial[]; };
 layout(std430, binding = 3) buffer Result { uint result[]; };

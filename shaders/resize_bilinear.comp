@@ -10,9 +10,10 @@
 // Dispatch:   x = ceil(count / local_size_x), grid-stride loop over output pixels, each invocation
 //             writing the pixel's C channels (the op splits y into bindable chunks of whole pixels).
 // Why per pixel: lavapipe has no vector integer division; a per-element unravel cost ~0.25 GB/s.
+#extension GL_EXT_samplerless_texture_functions : require  // textureBuffer (samplerBuffer: invalid in SPIR-V 1.6)
 layout(local_size_x_id = 0) in;
 
-layout(binding = 0) uniform samplerBuffer X;
+layout(binding = 0) uniform textureBuffer X;
 layout(std430, binding = 1) writeonly buffer Y { float y[]; };
 
 layout(push_constant) uniform Push {

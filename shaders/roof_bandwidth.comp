@@ -13,11 +13,12 @@
 // Push:       RoofBandwidthPush { uint n4; uint per_group; }  vec4s in all, vec4s per workgroup
 // Spec:       0 local_size_x, 1 MODE (0 copy, 1 read)
 // Dispatch:   x = ceil(n4 / per_group) ≤ maxComputeWorkGroupCount.x
+#extension GL_EXT_samplerless_texture_functions : require  // textureBuffer (samplerBuffer: invalid in SPIR-V 1.6)
 layout(local_size_x_id = 0) in;
 layout(constant_id = 1) const uint MODE = 0;
 
 #ifdef TEXEL
-layout(binding = 0) uniform samplerBuffer src_texels;
+layout(binding = 0) uniform textureBuffer src_texels;
 vec4 load_src(uint i) { return texelFetch(src_texels, int(i)); }
 #else
 layout(std430, binding = 0) readonly buffer Src { vec4 src[]; };

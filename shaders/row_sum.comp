@@ -13,13 +13,14 @@
 // Push:       RowSumPush (src/ops/gemm.cpp): M, texels per row (K / 4)
 // Spec:       0 local_size_x = S (the subgroup size), 1 ROWS
 // Dispatch:   x = ceil(M / ROWS)
+#extension GL_EXT_samplerless_texture_functions : require  // textureBuffer (samplerBuffer: invalid in SPIR-V 1.6)
 #extension GL_KHR_shader_subgroup_basic : require
 #extension GL_KHR_shader_subgroup_arithmetic : require
 
 layout(local_size_x_id = 0) in;
 layout(constant_id = 1) const uint ROWS = 4;
 
-layout(binding = 0) uniform samplerBuffer Xt;
+layout(binding = 0) uniform textureBuffer Xt;
 layout(std430, binding = 1) writeonly buffer Sums { float sums[]; };
 
 layout(push_constant) uniform Push {

@@ -71,6 +71,9 @@ std::string choose_coopmat_shape(const Context& ctx, int64_t K, const GemmTile& 
   const auto& c = ctx.caps();
   if (!c.cooperative_matrix) return c.name + " has no usable VK_KHR_cooperative_matrix (with the Vulkan memory model and fp16 math)";
   if (K % 4 != 0) return "needs K % 4 == 0 (K=" + std::to_string(K) + ")";
+  // The shader maps gl_SubgroupID to sub-tiles: its subgroups must have the size it was built for.
+  if (!c.subgroup_basic || (c.min_subgroup_size != c.max_subgroup_size && !c.subgroup_size_control))
+    return c.name + " cannot fix the subgroup size of a compute shader (needs subgroup size control)";
   if (uint64_t(c.subgroup_size) * kCoopWGM * kCoopWGN > c.max_workgroup_invocations)
     return "4 subgroups exceed the device's workgroup size";
   const CoopMatShape* best = nullptr;
@@ -275,9 +278,10 @@ void linear(Recorder& rec, const TensorView& x, const GemmWeight& w, const Tenso
       spec.bindings = kRotateTiledBindings;
       spec.spec = {plan.lanes * kCoopWGM * kCoopWGN, plan.lanes, cm.m, cm.n, cm.k, kCoopWGM, kCoopWGN,
                    plan.tile.tm, plan.tile.tn, kCoopBK / cm.k, act};
-      // The shader maps subgroups to sub-tiles: it needs exactly the subgroup size it was built for
-      // (guaranteed for SPIR-V 1.3 shaders; pinned where the device can).
+      // The shader maps subgroups to sub-tiles: exactly the subgroup size it was built for, all
+      // lanes active (cooperative-matrix operations take the whole subgroup).
       spec.required_subgroup_size = plan.lanes;
+      spec.require_full_subgroups = true;
       per_chunk_groups.x = ceil_div(N, uint64_t(kCoopWGN) * plan.tile.tn * cm.n);
       rows_per_group = kCoopWGM * plan.tile.tm * cm.m;
       break;

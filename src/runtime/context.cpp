@@ -17,7 +17,7 @@ std::string KernelSpec::key() const {
   std::ostringstream k;
   k << shader << '|';
   for (auto b : bindings) k << (b == BindingKind::Storage ? 's' : 't');
-  k << '|' << push_size << '|' << required_subgroup_size;
+  k << '|' << push_size << '|' << required_subgroup_size << '|' << require_full_subgroups;
   for (auto v : spec) k << ',' << v;
   return k.str();
 }
@@ -64,7 +64,7 @@ void Context::create_device() {
   VkPhysicalDeviceSubgroupSizeControlFeaturesEXT size_ctl{
       VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_SUBGROUP_SIZE_CONTROL_FEATURES_EXT};
   size_ctl.subgroupSizeControl = caps_.subgroup_size_control;
-  size_ctl.computeFullSubgroups = caps_.subgroup_size_control;
+  size_ctl.computeFullSubgroups = caps_.compute_full_subgroups;
   VkPhysicalDeviceShaderIntegerDotProductFeaturesKHR dot{
       VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_SHADER_INTEGER_DOT_PRODUCT_FEATURES_KHR};
   dot.shaderIntegerDotProduct = caps_.integer_dot_product;
@@ -218,6 +218,8 @@ const Kernel& Context::kernel(const KernelSpec& spec) {
     sub.requiredSubgroupSize = spec.required_subgroup_size;
     ci.stage.pNext = &sub;
   }
+  if (spec.require_full_subgroups && caps_.compute_full_subgroups)
+    ci.stage.flags |= VK_PIPELINE_SHADER_STAGE_CREATE_REQUIRE_FULL_SUBGROUPS_BIT_EXT;
   ci.layout = k->layout;
   VkResult r = vkCreateComputePipelines(device_, pipeline_cache_, 1, &ci, nullptr, &k->pipeline);
   vkDestroyShaderModule(device_, module, nullptr);

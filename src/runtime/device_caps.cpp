@@ -27,7 +27,6 @@ std::string version_string(uint32_t v) {
 }
 
 // The shapes the GEMM's coopmat kernel can use: subgroup scope, fp16 × fp16 + fp32 -> fp32.
-// The extension only counts where compute shaders may use it.
 void query_cooperative_matrix(VkInstance instance, VkPhysicalDevice pd, DeviceCaps& c) {
   auto get = reinterpret_cast<PFN_vkGetPhysicalDeviceCooperativeMatrixPropertiesKHR>(
       vkGetInstanceProcAddr(instance, "vkGetPhysicalDeviceCooperativeMatrixPropertiesKHR"));
@@ -77,6 +76,9 @@ DeviceCaps query_device_caps(VkInstance instance, VkPhysicalDevice pd) {
       VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_SHADER_INTEGER_DOT_PRODUCT_PROPERTIES_KHR};
   const bool has_size_ctl = c.has_extension(VK_EXT_SUBGROUP_SIZE_CONTROL_EXTENSION_NAME);
   const bool has_dot = c.has_extension(VK_KHR_SHADER_INTEGER_DOT_PRODUCT_EXTENSION_NAME);
+  VkPhysicalDeviceCooperativeMatrixPropertiesKHR coop_props{
+      VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_COOPERATIVE_MATRIX_PROPERTIES_KHR};
+  const bool has_coop = c.has_extension(VK_KHR_COOPERATIVE_MATRIX_EXTENSION_NAME);
   void** tail = &props.pNext;
   auto chain = [&tail](auto& s) {
     *tail = &s;
@@ -86,6 +88,7 @@ DeviceCaps query_device_caps(VkInstance instance, VkPhysicalDevice pd) {
   if (has_size_ctl) chain(size_ctl);
   if (v12 || c.has_extension(VK_KHR_DRIVER_PROPERTIES_EXTENSION_NAME)) chain(driver);
   if (has_dot) chain(dot_props);
+  if (has_coop) chain(coop_props);
   vkGetPhysicalDeviceProperties2(pd, &props);
 
   const auto& p = props.properties;
@@ -141,7 +144,6 @@ DeviceCaps query_device_caps(VkInstance instance, VkPhysicalDevice pd) {
       VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_SHADER_INTEGER_DOT_PRODUCT_FEATURES_KHR};
   VkPhysicalDeviceCooperativeMatrixFeaturesKHR coop_f{
       VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_COOPERATIVE_MATRIX_FEATURES_KHR};
-  const bool has_coop = c.has_extension(VK_KHR_COOPERATIVE_MATRIX_EXTENSION_NAME);
   VkPhysicalDeviceVulkanMemoryModelFeatures vmm_f{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_VULKAN_MEMORY_MODEL_FEATURES};
   tail = &feats.pNext;
   if (v11) chain(f16s);
@@ -163,11 +165,15 @@ DeviceCaps query_device_caps(VkInstance instance, VkPhysicalDevice pd) {
   c.shader_float16 = f16i8.shaderFloat16;
   c.shader_int8 = f16i8.shaderInt8;
   c.shader_int64 = feats.features.shaderInt64;
-  c.subgroup_size_control = has_size_ctl && size_ctl_f.subgroupSizeControl;
+  // Usable for our kernels: compute shaders may ask for a size.
+  c.subgroup_size_control = has_size_ctl && size_ctl_f.subgroupSizeControl &&
+                            (size_ctl.requiredSubgroupSizeStages & VK_SHADER_STAGE_COMPUTE_BIT);
+  c.compute_full_subgroups = c.subgroup_size_control && size_ctl_f.computeFullSubgroups;
   c.integer_dot_product = has_dot && dot_f.shaderIntegerDotProduct;
   c.vulkan_memory_model = v12 && vmm_f.vulkanMemoryModel;
   // GLSL's coopmat types take a gl_Scope*, which puts the shader on the Vulkan memory model.
-  if (has_coop && coop_f.cooperativeMatrix && c.vulkan_memory_model && c.shader_float16)
+  if (has_coop && coop_f.cooperativeMatrix && (coop_props.cooperativeMatrixSupportedStages & VK_SHADER_STAGE_COMPUTE_BIT) &&
+      c.vulkan_memory_model && c.shader_float16)
     query_cooperative_matrix(instance, pd, c);
   c.push_descriptor = c.has_extension(VK_KHR_PUSH_DESCRIPTOR_EXTENSION_NAME);
 
@@ -255,6 +261,7 @@ nlohmann::json to_json(const DeviceCaps& c) {
         {"min_size", c.min_subgroup_size},
         {"max_size", c.max_subgroup_size},
         {"size_control", c.subgroup_size_control},
+        {"compute_full_subgroups", c.compute_full_subgroups},
         {"basic", c.subgroup_basic},
         {"arithmetic", c.subgroup_arithmetic},
         {"shuffle", c.subgroup_shuffle},

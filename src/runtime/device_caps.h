@@ -48,7 +48,8 @@ struct DeviceCaps {
   uint32_t subgroup_size = 0;
   uint32_t min_subgroup_size = 0;
   uint32_t max_subgroup_size = 0;
-  bool subgroup_size_control = false;
+  bool subgroup_size_control = false;   // a compute shader's subgroup size can be required
+  bool compute_full_subgroups = false;  // ... and full subgroups (computeFullSubgroups)
   bool subgroup_basic = false, subgroup_arithmetic = false, subgroup_shuffle = false,
        subgroup_ballot = false;
 

@@ -13,7 +13,7 @@ namespace vge {
 
 enum class BindingKind : uint8_t {
   Storage,       // layout(std430) buffer
-  UniformTexel,  // uniform samplerBuffer / usamplerBuffer (read-only, fast on llvmpipe)
+  UniformTexel,  // uniform textureBuffer / utextureBuffer (read-only, fast on llvmpipe)
 };
 
 struct KernelSpec {
@@ -21,7 +21,8 @@ struct KernelSpec {
   std::vector<BindingKind> bindings;  // binding i of set 0
   uint32_t push_size = 0;             // bytes of the shader's push-constant block
   std::vector<uint32_t> spec;         // value of constant_id i (floats bit-cast by the caller)
-  uint32_t required_subgroup_size = 0;  // 0: driver's choice
+  uint32_t required_subgroup_size = 0;  // 0: driver's choice (applied where the device can pin it)
+  bool require_full_subgroups = false;  // every subgroup fully active (where the device supports it)
 
   std::string key() const;
 };

@@ -11,6 +11,7 @@
 // (a device that rounds toward zero may differ from the reference by that).
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -30,6 +31,8 @@ struct CCase {
   Epi epi;
   DType x = DType::F32, y = DType::F32;  // the residual is in y's dtype
   bool variant = true;  // int8: allow per-row means; int4: offsets
+  int64_t group = 32;   // int4
+  const char* tile = nullptr;  // VGGT_EDGE_GEMM_TILE: accumulator matrices per subgroup (default 2x2)
 };
 
 std::string case_name(const ::testing::TestParamInfo<CCase>& p) {
@@ -37,7 +40,9 @@ std::string case_name(const ::testing::TestParamInfo<CCase>& p) {
   const std::string v = c.fmt == ops::WeightFormat::I4   ? (c.variant ? "_offset" : "_sym")
                         : c.fmt == ops::WeightFormat::I8 ? (c.variant ? "_mean" : "_nomean")
                                                          : "";
-  return std::string(ops::weight_format_name(c.fmt)) + v + "_x" + dtype_name(c.x) + "_y" + dtype_name(c.y) + "_M" +
+  const std::string g = c.fmt == ops::WeightFormat::I4 ? "_g" + std::to_string(c.group) : "";
+  const std::string t = c.tile ? std::string("_tile") + c.tile : "";
+  return std::string(ops::weight_format_name(c.fmt)) + v + g + t + "_x" + dtype_name(c.x) + "_y" + dtype_name(c.y) + "_M" +
          std::to_string(c.M) + "_N" + std::to_string(c.N) + "_K" + std::to_string(c.K) + "_" + epi_name(c.epi);
 }
 
@@ -50,9 +55,15 @@ std::vector<float> on_f16_grid(std::vector<float> v) {
   return v;
 }
 
-// Skips (with the reason) where the device has no usable cooperative matrix.
+// True where the device has no usable cooperative matrix (the caller skips), except that with
+// VGGT_EDGE_REQUIRE_COOPMAT=1 (tools/dev test-coopmat) that is a failure: a run meant to test
+// the kernel must not pass by skipping every test.
 bool skip_without_coopmat(Context& ctx) {
-  return !ctx.caps().cooperative_matrix || ctx.caps().coopmat_f16_f32.empty();
+  const bool missing = !ctx.caps().cooperative_matrix || ctx.caps().coopmat_f16_f32.empty();
+  const char* req = std::getenv("VGGT_EDGE_REQUIRE_COOPMAT");
+  if (missing && req && std::string(req) == "1")
+    ADD_FAILURE() << "VGGT_EDGE_REQUIRE_COOPMAT=1 but " << ctx.caps().name << " has no fp16 cooperative-matrix shape";
+  return missing;
 }
 
 class GemmCoopMat : public ::testing::TestWithParam<CCase> {};
@@ -60,6 +71,10 @@ class GemmCoopMat : public ::testing::TestWithParam<CCase> {};
 TEST_P(GemmCoopMat, MatchesReferenceOnFp16Operands) {
   const CCase c = GetParam();
   setenv("VGGT_EDGE_GEMM_KERNEL", "coopmat", 1);  // each test runs in its own process (ctest)
+  if (c.tile)
+    setenv("VGGT_EDGE_GEMM_TILE", c.tile, 1);
+  else
+    unsetenv("VGGT_EDGE_GEMM_TILE");
   Context& ctx = context();
   if (skip_without_coopmat(ctx)) GTEST_SKIP() << ctx.caps().name << " has no VK_KHR_cooperative_matrix fp16 shapes";
   if ((c.x == DType::F16 && !ctx.caps().texel_f16) || (c.y == DType::F16 && !ctx.caps().storage_16bit))
@@ -71,7 +86,7 @@ TEST_P(GemmCoopMat, MatchesReferenceOnFp16Operands) {
     for (int64_t k = 0; k < c.K; ++k) wh[n * c.K + k] = to_f16_grid(0.25f * wh[n * c.K + k] + 0.6f);
   if (c.y == DType::F16) rh = on_f16_grid(rh);
 
-  TestWeight tw = upload_test_weight(ctx, c.fmt, wh, c.N, c.K, c.variant);
+  TestWeight tw = upload_test_weight(ctx, c.fmt, wh, c.N, c.K, c.variant, c.group);
   const ops::GemmWeightTensors& wt = tw.device;
   // What the kernel multiplies by: int8 stages q exactly (s and μ·Σk x are applied in fp32),
   // int4 stages q·s + o rounded to fp16; fp32 and fp16 weights are on the fp16 grid already.
@@ -132,8 +147,13 @@ std::vector<CCase> cases() {
   v.push_back({F::F16, 64, 129, 36, Epi::Relu});
   v.push_back({F::I8, 40, 64, 300, Epi::BiasGelu, DType::F32, DType::F32, false});
   v.push_back({F::I4, 21, 40, 200, Epi::Bias, DType::F32, DType::F32, false});
+  v.push_back({F::I4, 29, 37, 320, Epi::BiasGelu, DType::F32, DType::F32, true, 64});  // group != texel
+  v.push_back({F::I4, 29, 37, 384, Epi::Bias, DType::F32, DType::F32, false, 128});
+  // Asymmetric accumulator tiles per subgroup: M and N index maths cannot be swapped unnoticed.
+  v.push_back({F::F32, 45, 70, 100, Epi::BiasResidualGamma, DType::F32, DType::F32, true, 32, "1x3"});
+  v.push_back({F::I8, 45, 70, 100, Epi::Bias, DType::F32, DType::F32, true, 32, "3x1"});
   // fp16-storage activations: X through an RGBA16F view, R and Y fp16.
-  for (F f : {F::F32, F::I8}) {
+  for (F f : {F::F32, F::F16, F::I8}) {
     v.push_back({f, 37, 50, 132, Epi::BiasGelu, DType::F16, DType::F16});
     v.push_back({f, 37, 50, 132, Epi::ResidualInPlace, DType::F16, DType::F16});
     v.push_back({f, 19, 33, 64, Epi::BiasResidualGamma, DType::F32, DType::F16});
@@ -145,13 +165,16 @@ std::vector<CCase> cases() {
 INSTANTIATE_TEST_SUITE_P(Formats, GemmCoopMat, ::testing::ValuesIn(cases()), case_name);
 
 TEST(GemmCoopMatLarge, SplitsRowsAcrossBindings) {
-  // X of 128 MiB + 100 rows fp32: two bindings, the second chunk starting mid-way through the
-  // kernel's row tiles of the first (chunk offsets are rows, not tiles).
+  // X of one binding + 100 rows fp32 (lavapipe: 128 MiB; the binding is the smaller of
+  // maxStorageBufferRange and maxTexelBufferElements): two chunks, the second starting mid-way
+  // through the kernel's row tiles of the first (chunk offsets are rows, not tiles).
   setenv("VGGT_EDGE_GEMM_KERNEL", "coopmat", 1);
   Context& ctx = context();
   if (skip_without_coopmat(ctx)) GTEST_SKIP() << ctx.caps().name << " has no VK_KHR_cooperative_matrix fp16 shapes";
   const int64_t K = 1024, N = 4;
-  const int64_t M = int64_t(ctx.caps().max_storage_buffer_range / (4 * K)) + 100;
+  const uint64_t binding_floats = std::min<uint64_t>(ctx.caps().max_storage_buffer_range / 4, ctx.caps().max_texel_buffer_elements);
+  const int64_t M = int64_t(binding_floats / K) + 100;
+  if (M * K * 4 > (int64_t(1) << 30)) GTEST_SKIP() << "one binding of X is over 1 GiB on " << ctx.caps().name;
   const auto xh = on_f16_grid(random_floats(M * K, test_seed())), wh = on_f16_grid(random_floats(N * K, test_seed() + 1));
   GuardedTensor x(ctx, {M, K}, &xh), y(ctx, {M, N});
   const TestWeight w = upload_test_weight(ctx, ops::WeightFormat::F32, wh, N, K);
