@@ -3,6 +3,8 @@
 // large enough that X spans more than one maxStorageBufferRange binding.
 #include <gtest/gtest.h>
 
+#include <algorithm>
+
 #include <random>
 
 #include "ops/gemm.h"
@@ -77,7 +79,10 @@ TEST(GemmLarge, SplitsRowsAcrossBindings) {
   // X is 32868 x 1024 fp32 = 128.4 MiB > lavapipe's 128 MiB maxStorageBufferRange.
   Context& ctx = context();
   const int64_t K = 1024, N = 4;
-  const int64_t M = int64_t(ctx.caps().max_storage_buffer_range / (4 * K)) + 100;
+  // One binding of X: the smaller of maxStorageBufferRange and maxTexelBufferElements (floats).
+  const uint64_t binding_floats = std::min<uint64_t>(ctx.caps().max_storage_buffer_range / 4, ctx.caps().max_texel_buffer_elements);
+  if (binding_floats >= (1ull << 28)) GTEST_SKIP() << "device allows bindings of " << binding_floats << " floats";
+  const int64_t M = int64_t(binding_floats / K) + 100;
   run_case({M, N, K, true, false}, test_seed());
 }
 

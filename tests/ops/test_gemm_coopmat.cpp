@@ -174,7 +174,7 @@ TEST(GemmCoopMatLarge, SplitsRowsAcrossBindings) {
   const int64_t K = 1024, N = 4;
   const uint64_t binding_floats = std::min<uint64_t>(ctx.caps().max_storage_buffer_range / 4, ctx.caps().max_texel_buffer_elements);
   const int64_t M = int64_t(binding_floats / K) + 100;
-  if (M * K * 4 > (int64_t(1) << 30)) GTEST_SKIP() << "one binding of X is over 1 GiB on " << ctx.caps().name;
+  if (binding_floats >= (1ull << 28)) GTEST_SKIP() << "device allows bindings of " << binding_floats << " floats";
   const auto xh = on_f16_grid(random_floats(M * K, test_seed())), wh = on_f16_grid(random_floats(N * K, test_seed() + 1));
   GuardedTensor x(ctx, {M, K}, &xh), y(ctx, {M, N});
   const TestWeight w = upload_test_weight(ctx, ops::WeightFormat::F32, wh, N, K);

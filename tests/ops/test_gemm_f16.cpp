@@ -10,6 +10,7 @@
 // rounding at the store: |err| <= 2^-11 |Y| (round to nearest), checked as 1e-3 · max |Y|.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cstdio>
 #include <cstdlib>
 
@@ -131,7 +132,10 @@ TEST(GemmF16Large, SplitsRowsAcrossBindingsInFp16Bytes) {
   Context& ctx = context();
   if (!ctx.caps().storage_16bit || !ctx.caps().texel_f16) GTEST_SKIP() << "device without fp16 storage / texels";
   const int64_t K = 1024, N = 4;
-  const int64_t M = int64_t(ctx.caps().max_storage_buffer_range / (2 * K)) + 100;
+  // One binding of X: the smaller of maxStorageBufferRange and maxTexelBufferElements (elements).
+  const uint64_t binding_elems = std::min<uint64_t>(ctx.caps().max_storage_buffer_range / 2, ctx.caps().max_texel_buffer_elements);
+  if (binding_elems >= (1ull << 29)) GTEST_SKIP() << "device allows bindings of " << binding_elems << " fp16 values";
+  const int64_t M = int64_t(binding_elems / K) + 100;
   auto xh = random_floats(M * K, test_seed()), wh = random_floats(N * K, test_seed() + 1),
        rh = random_floats(M * N, test_seed() + 2);
   GuardedTensor x(ctx, {M, K}, &xh, DType::F16), w(ctx, {N, K}, &wh), y(ctx, {M, N}, &rh, DType::F16);
