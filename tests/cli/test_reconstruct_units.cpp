@@ -10,6 +10,7 @@
 #include "pipeline/frame_geometry.h"
 #include "pipeline/staged_output_dir.h"
 #include "pipeline/weights_locator.h"
+#include "support/scoped_env.h"
 
 namespace vge::test {
 namespace {
@@ -87,20 +88,6 @@ TEST(StagedOutputDir, UnwritablePlaceFailsBeforeAnyWork) {
                             {"file/out", "cannot create"});
   expect_error<Error>([&] { StagedOutputDir d("/proc/vge-no-such-place/out", false, "report.json"); }, {"cannot create"});
 }
-
-// Sets an environment variable for one test, restoring it afterwards.
-class ScopedEnv {
- public:
-  ScopedEnv(const char* name, const char* value) : name_(name) {
-    if (const char* old = std::getenv(name)) old_ = old;
-    value ? setenv(name, value, 1) : unsetenv(name);
-  }
-  ~ScopedEnv() { old_.empty() ? unsetenv(name_) : setenv(name_, old_.c_str(), 1); }
-
- private:
-  const char* name_;
-  std::string old_;
-};
 
 TEST(WeightsLocator, FlagThenEnvironmentThenCache) {
   ScratchDir tmp;

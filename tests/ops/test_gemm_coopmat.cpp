@@ -70,11 +70,7 @@ class GemmCoopMat : public ::testing::TestWithParam<CCase> {};
 
 TEST_P(GemmCoopMat, MatchesReferenceOnFp16Operands) {
   const CCase c = GetParam();
-  setenv("VGGT_EDGE_GEMM_KERNEL", "coopmat", 1);  // each test runs in its own process (ctest)
-  if (c.tile)
-    setenv("VGGT_EDGE_GEMM_TILE", c.tile, 1);
-  else
-    unsetenv("VGGT_EDGE_GEMM_TILE");
+  const ScopedEnv kernel("VGGT_EDGE_GEMM_KERNEL", "coopmat"), tile("VGGT_EDGE_GEMM_TILE", c.tile);
   Context& ctx = context();
   if (skip_without_coopmat(ctx)) GTEST_SKIP() << ctx.caps().name << " has no VK_KHR_cooperative_matrix fp16 shapes";
   if ((c.x == DType::F16 && !ctx.caps().texel_f16) || (c.y == DType::F16 && !ctx.caps().storage_16bit))
@@ -168,7 +164,7 @@ TEST(GemmCoopMatLarge, SplitsRowsAcrossBindings) {
   // X of one binding + 100 rows fp32 (lavapipe: 128 MiB; the binding is the smaller of
   // maxStorageBufferRange and maxTexelBufferElements): two chunks, the second starting mid-way
   // through the kernel's row tiles of the first (chunk offsets are rows, not tiles).
-  setenv("VGGT_EDGE_GEMM_KERNEL", "coopmat", 1);
+  const ScopedEnv kernel("VGGT_EDGE_GEMM_KERNEL", "coopmat");
   Context& ctx = context();
   if (skip_without_coopmat(ctx)) GTEST_SKIP() << ctx.caps().name << " has no VK_KHR_cooperative_matrix fp16 shapes";
   const int64_t K = 1024, N = 4;
@@ -189,7 +185,7 @@ TEST(GemmCoopMatLarge, SplitsRowsAcrossBindings) {
 }
 
 TEST(GemmCoopMatPlan, AskingWithoutTheExtensionNamesTheDevice) {
-  setenv("VGGT_EDGE_GEMM_KERNEL", "coopmat", 1);
+  const ScopedEnv kernel("VGGT_EDGE_GEMM_KERNEL", "coopmat");
   Context& ctx = context();
   if (!skip_without_coopmat(ctx)) {
     // With the extension: the plan takes one of the device's shapes, and K % 4 != 0 is refused.
@@ -218,8 +214,7 @@ TEST(GemmCoopMatPlan, AskingWithoutTheExtensionNamesTheDevice) {
 }
 
 TEST(GemmCoopMatPlan, PickedByDefaultOnlyWhereFp16OperandsAreExact) {
-  unsetenv("VGGT_EDGE_GEMM_KERNEL");
-  unsetenv("VGGT_EDGE_GEMM_PRECISION");
+  const ScopedEnv no_kernel("VGGT_EDGE_GEMM_KERNEL", nullptr), no_precision("VGGT_EDGE_GEMM_PRECISION", nullptr);
   Context& ctx = context();
   using F = ops::WeightFormat;
   auto kernel = [&](F f, DType x) { return ops::gemm_plan(ctx, f, 1024, false, x).kernel; };
@@ -235,14 +230,12 @@ TEST(GemmCoopMatPlan, PickedByDefaultOnlyWhereFp16OperandsAreExact) {
   EXPECT_EQ(kernel(F::F32, DType::F32), ops::GemmKernel::Tiled) << "fp32 operands stay fp32 by default";
   EXPECT_EQ(kernel(F::I8, DType::F32), ops::GemmKernel::Tiled);
   EXPECT_EQ(kernel(F::I4, DType::F16), ops::GemmKernel::Tiled) << "q·s + o would be rounded";
-  setenv("VGGT_EDGE_GEMM_PRECISION", "fp16", 1);
+  const ScopedEnv fp16("VGGT_EDGE_GEMM_PRECISION", "fp16");
   EXPECT_EQ(kernel(F::F32, DType::F32), coop_or_tiled) << "rounding allowed";
-  unsetenv("VGGT_EDGE_GEMM_PRECISION");
 }
 
 TEST(GemmCoopMatPlan, PrecisionSettingIsChecked) {
-  setenv("VGGT_EDGE_GEMM_PRECISION", "tf32", 1);
-  unsetenv("VGGT_EDGE_GEMM_KERNEL");
+  const ScopedEnv precision("VGGT_EDGE_GEMM_PRECISION", "tf32"), kernel("VGGT_EDGE_GEMM_KERNEL", nullptr);
   Context& ctx = context();
   try {
     ops::gemm_plan(ctx, ops::WeightFormat::F32, 64, false);
@@ -250,7 +243,6 @@ TEST(GemmCoopMatPlan, PrecisionSettingIsChecked) {
   } catch (const Error& e) {
     EXPECT_NE(std::string(e.what()).find("VGGT_EDGE_GEMM_PRECISION=tf32: expected fp32"), std::string::npos) << e.what();
   }
-  unsetenv("VGGT_EDGE_GEMM_PRECISION");
 }
 
 }  // namespace

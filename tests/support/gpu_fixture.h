@@ -13,6 +13,7 @@
 #include "runtime/recorder.h"
 #include "runtime/tensor.h"
 #include "runtime/vk_check.h"
+#include "support/scoped_env.h"
 
 namespace vge::test {
 
