@@ -51,7 +51,7 @@ class GemmF16Activations : public ::testing::TestWithParam<ACase> {};
 
 TEST_P(GemmF16Activations, MatchesReferenceOnRoundedInputs) {
   const ACase c = GetParam();
-  setenv("VGGT_EDGE_GEMM_KERNEL", c.kernel, 1);  // before the weight upload: it packs for the kernel
+  const ScopedEnv kernel("VGGT_EDGE_GEMM_KERNEL", c.kernel);  // before the weight upload: it packs for the kernel
   Context& ctx = context();
   if (!ctx.caps().storage_16bit || !ctx.caps().texel_f16) GTEST_SKIP() << "device without fp16 storage / texels";
   const uint32_t seed = test_seed();
@@ -188,7 +188,7 @@ TEST(GemmF16Errors, NonFloatActivations) {
 }
 
 TEST(GemmF16Errors, KSplitKernelTakesF32ActivationsOnly) {
-  setenv("VGGT_EDGE_GEMM_KERNEL", "ksplit", 1);
+  const ScopedEnv kernel("VGGT_EDGE_GEMM_KERNEL", "ksplit");
   Context& ctx = context();
   Tensor x(ctx, {2, 8}, DType::F32, "x"), y(ctx, {2, 3}, DType::F16, "y");
   expect_linear_error(x, y, nullptr, "linear: the ksplit kernel takes F32 activations only (x F32, y F16)");

@@ -43,7 +43,7 @@ class GemmWeights : public ::testing::TestWithParam<WCase> {};
 
 TEST_P(GemmWeights, MatchesReferenceWithItsOwnWeights) {
   const WCase c = GetParam();
-  setenv("VGGT_EDGE_GEMM_KERNEL", c.kernel, 1);  // each test runs in its own process (ctest)
+  const ScopedEnv kernel("VGGT_EDGE_GEMM_KERNEL", c.kernel);  // before the upload: it packs for the kernel
   Context& ctx = context();
   const uint32_t seed = test_seed();
   auto xh = random_floats(c.M * c.K, seed), wh = random_floats(c.N * c.K, seed + 1),
@@ -135,11 +135,12 @@ std::vector<WCase> cases() {
 INSTANTIATE_TEST_SUITE_P(Formats, GemmWeights, ::testing::ValuesIn(cases()), case_name);
 
 TEST(GemmWeightsErrors, RotateRefusesKNotAMultipleOfFour) {
-  setenv("VGGT_EDGE_GEMM_KERNEL", "rotate", 1);
+  const ScopedEnv kernel("VGGT_EDGE_GEMM_KERNEL", "rotate");
   EXPECT_THROW(ops::gemm_plan(context(), ops::WeightFormat::F32, 7, false), Error);
 }
 
 TEST(GemmWeightsErrors, PackedWeightOnAnotherKernelIsAnError) {
+  const ScopedEnv device_choice("VGGT_EDGE_GEMM_KERNEL", nullptr);
   Context& ctx = context();
   if (ops::gemm_plan(ctx, ops::WeightFormat::F32, 8, false).kernel != ops::GemmKernel::Rotate)
     GTEST_SKIP() << "weights are packed only where the rotate kernel is the device's choice";
@@ -147,7 +148,7 @@ TEST(GemmWeightsErrors, PackedWeightOnAnotherKernelIsAnError) {
   auto t = ops::upload_weight_f32(ctx, wh.data(), 4, 8, "w");
   ASSERT_NE(t.weight.packed_lanes, 0u);
   Tensor x(ctx, {2, 8}, DType::F32, "x"), y(ctx, {2, 4}, DType::F32, "y");
-  setenv("VGGT_EDGE_GEMM_KERNEL", "tiled", 1);
+  const ScopedEnv tiled("VGGT_EDGE_GEMM_KERNEL", "tiled");
   Recorder rec(ctx);
   EXPECT_THROW(ops::linear(rec, x, t.weight, nullptr, y), Error);
   EXPECT_EQ(rec.pending(), 0u);
