@@ -56,7 +56,7 @@ GemmTile default_rotate_tile(WeightFormat f, const DeviceCaps& caps) {
 // X is read as vec4 texels (RGBA32F): rows must be whole texels.
 bool rotate_supported(const Context& ctx, int64_t K) { return ctx.caps().subgroup_basic && K % 4 == 0; }
 
-// The cooperative-matrix kernel's workgroup: kCoopSubgroups subgroups (2×2), each holding
+// The cooperative-matrix kernel's workgroup: kCoopWGM × kCoopWGN subgroups, each holding
 // TM×TN accumulator matrices; a K-slice of kCoopBK values (whole weight texels of every format).
 constexpr uint32_t kCoopWGM = 2, kCoopWGN = 2, kCoopBK = 32;
 const GemmTile kCoopDefaultTile{2, 2};
@@ -136,12 +136,13 @@ GemmPlan gemm_plan(const Context& ctx, WeightFormat format, int64_t K, bool resi
     unsigned a = 0, b = 0;
     if (std::sscanf(env, "%ux%u", &a, &b) != 2 || a < 1 || b < 1 || a * b > limit)
       throw Error(std::string("VGGT_EDGE_GEMM_TILE=") + env + ": expected TMxTN with TM*TN <= " + std::to_string(limit) +
-                  " for the " + gemm_kernel_name(p.kernel) + " kernel, e.g. 2x2");
+                  " for the " + gemm_kernel_name(p.kernel) + " kernel, e.g. " +
+                  (p.kernel == GemmKernel::CoopMat ? "2x2" : "8x4"));
     p.tile = {a, b};
-    if (p.kernel == GemmKernel::CoopMat && coopmat_shared_bytes(p.coopmat, p.tile) > ctx.caps().max_shared_memory)
-      throw Error(std::string("VGGT_EDGE_GEMM_TILE=") + env + ": the coopmat tile needs " +
-                  std::to_string(coopmat_shared_bytes(p.coopmat, p.tile)) + " bytes of shared memory, the device has " +
-                  std::to_string(ctx.caps().max_shared_memory));
+    const uint64_t shared = p.kernel == GemmKernel::CoopMat ? coopmat_shared_bytes(p.coopmat, p.tile) : 0;
+    if (shared > ctx.caps().max_shared_memory)
+      throw Error(std::string("VGGT_EDGE_GEMM_TILE=") + env + ": the coopmat tile needs " + std::to_string(shared) +
+                  " bytes of shared memory, the device has " + std::to_string(ctx.caps().max_shared_memory));
   }
   return p;
 }

@@ -13,11 +13,10 @@
 
 #include <algorithm>
 #include <cmath>
-#include <cstdio>
 #include <cstdlib>
 
 #include "gemm_epilogue_cases.h"
-#include "gemm_test_weights.h"
+#include "gemm_test_support.h"
 #include "ops/gemm.h"
 #include "ops/ref/reference.h"
 #include "support/gpu_fixture.h"
@@ -117,18 +116,10 @@ TEST_P(GemmCoopMat, MatchesReferenceOnFp16Operands) {
       if (c.epi == Epi::Relu) v = std::max(v, 0.0f);
       if (epi.residual) v = rh[m * c.N + n] + gh[n] * v;
     }
-  const auto got = y.to_host();
-  const ErrorStats s = compare(got, want);
   const bool y16 = c.y == DType::F16;
-  const double tol = 2e-6 * double(c.K) + 2e-6 + (y16 ? 1e-3 * s.max_ref : 0.0) +
-                     (c.fmt == ops::WeightFormat::I4 ? std::ldexp(max_abs_dot, -10) : 0.0);
-  std::printf("[ %s ] kernel %s, max|err| %.3g = %.3g of max|Y| %.3g, NMSE %.3g (bound %.3g)\n",
-              case_name({c, 0}).c_str(), ops::gemm_kernel_name(ops::gemm_plan(ctx, c.fmt, c.K, false).kernel),
-              s.max_abs, s.max_ref > 0 ? s.max_abs / s.max_ref : 0.0, s.max_ref, s.nmse, tol);
-  expect_close(got, want, tol, y16 ? 1e-6 : 1e-11, case_name({c, 0}));
-  EXPECT_EQ(y.corrupted_guards(), 0u) << "write outside Y";
-  EXPECT_EQ(x.corrupted_guards() + b.corrupted_guards() + g.corrupted_guards() + r.corrupted_guards(), 0u)
-      << "inputs modified";
+  expect_linear_result(case_name({c, 0}) + " kernel " + ops::gemm_kernel_name(ops::gemm_plan(ctx, c.fmt, c.K, false).kernel), y,
+                       want, 2e-6 * double(c.K) + 2e-6 + (c.fmt == ops::WeightFormat::I4 ? std::ldexp(max_abs_dot, -10) : 0.0),
+                       y16 ? 1e-3 : 0.0, y16 ? 1e-6 : 1e-11, {&x, &b, &g, &r});
 }
 
 std::vector<CCase> cases() {

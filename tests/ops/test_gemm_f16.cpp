@@ -11,11 +11,10 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
-#include <cstdio>
 #include <cstdlib>
 
 #include "gemm_epilogue_cases.h"
-#include "gemm_test_weights.h"
+#include "gemm_test_support.h"
 #include "ops/gemm.h"
 #include "ops/ref/reference.h"
 #include "support/gpu_fixture.h"
@@ -86,16 +85,9 @@ TEST_P(GemmF16Activations, MatchesReferenceOnRoundedInputs) {
     for (int64_t m = 0; m < c.M; ++m)
       for (int64_t n = 0; n < c.N; ++n) want[m * c.N + n] = r_dev[m * c.N + n] + gh[n] * want[m * c.N + n];
 
-  const auto got = y.to_host();
-  const ErrorStats s = compare(got, want);
   const bool y16 = c.y == DType::F16;
-  const double tol = 2e-6 * double(c.K) + 2e-6 + (y16 ? 1e-3 * s.max_ref : 0.0);
-  std::printf("[ %s ] max|err| %.3g = %.3g of max|Y| %.3g, NMSE %.3g (bound %.3g)\n", case_name({c, 0}).c_str(),
-              s.max_abs, s.max_ref > 0 ? s.max_abs / s.max_ref : 0.0, s.max_ref, s.nmse, tol);
-  expect_close(got, want, tol, y16 ? 1e-6 : 1e-11, case_name({c, 0}));
-  EXPECT_EQ(y.corrupted_guards(), 0u) << "write outside Y";
-  EXPECT_EQ(x.corrupted_guards() + b.corrupted_guards() + g.corrupted_guards() + r.corrupted_guards(), 0u)
-      << "inputs modified";
+  expect_linear_result(case_name({c, 0}), y, want, 2e-6 * double(c.K) + 2e-6, y16 ? 1e-3 : 0.0, y16 ? 1e-6 : 1e-11,
+                       {&x, &b, &g, &r});
 }
 
 std::vector<ACase> cases() {

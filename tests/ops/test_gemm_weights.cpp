@@ -10,7 +10,7 @@
 #include <cstdlib>
 
 #include "gemm_epilogue_cases.h"
-#include "gemm_test_weights.h"
+#include "gemm_test_support.h"
 #include "ops/gemm.h"
 #include "ops/ref/reference.h"
 #include "support/gpu_fixture.h"
@@ -101,10 +101,7 @@ TEST_P(GemmWeights, MatchesReferenceWithItsOwnWeights) {
       if (epi.residual) v = rh[m * c.N + n] + gh[n] * v;
     }
   // fp32 accumulation of K products of magnitude <= ~1 (as test_gemm.cpp), plus the residual add.
-  expect_close(y.to_host(), want, 2e-6 * double(c.K) + 2e-6, 1e-11, case_name({c, 0}));
-  EXPECT_EQ(y.corrupted_guards(), 0u) << "write outside Y";
-  EXPECT_EQ(x.corrupted_guards() + b.corrupted_guards() + g.corrupted_guards() + r.corrupted_guards(), 0u)
-      << "inputs modified";
+  expect_linear_result(case_name({c, 0}), y, want, 2e-6 * double(c.K) + 2e-6, 0.0, 1e-11, {&x, &b, &g, &r});
 }
 
 std::vector<WCase> cases() {

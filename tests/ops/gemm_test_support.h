@@ -1,12 +1,15 @@
 #pragma once
-// A GEMM test's weight in a device format, with the fp32 values it represents (what the kernel
-// multiplies by: the reference's weights). Shared by the GEMM tests (weight formats, fp16
-// activations, cooperative matrix).
+// What the GEMM tests (weight formats, fp16 activations, cooperative matrix) share: a weight in
+// a device format with the values it represents, and the check of Y.
+#include <cstdio>
+#include <initializer_list>
+#include <string>
 #include <vector>
 
 #include "ops/gemm_weight.h"
 #include "quant/weight_quant.h"
 #include "runtime/dtype.h"
+#include "support/gpu_fixture.h"
 
 namespace vge::test {
 
@@ -47,6 +50,23 @@ inline TestWeight upload_test_weight(Context& ctx, ops::WeightFormat fmt, const 
     }
   }
   return t;
+}
+
+// Y against the reference: |err| <= abs_tol + rel_of_max · max|want| and NMSE <= nmse_tol, the
+// error printed beside its bound, and no guard region of Y or of the inputs touched.
+inline void expect_linear_result(const std::string& name, const GuardedTensor& y, const std::vector<float>& want,
+                                 double abs_tol, double rel_of_max, double nmse_tol,
+                                 std::initializer_list<const GuardedTensor*> inputs) {
+  const auto got = y.to_host();
+  const ErrorStats s = compare(got, want);
+  const double tol = abs_tol + rel_of_max * s.max_ref;
+  std::printf("[ %s ] max|err| %.3g = %.3g of max|Y| %.3g, NMSE %.3g (bound %.3g)\n", name.c_str(), s.max_abs,
+              s.max_ref > 0 ? s.max_abs / s.max_ref : 0.0, s.max_ref, s.nmse, tol);
+  expect_close(got, want, tol, nmse_tol, name);
+  EXPECT_EQ(y.corrupted_guards(), 0u) << "write outside Y";
+  size_t touched = 0;
+  for (const GuardedTensor* t : inputs) touched += t->corrupted_guards();
+  EXPECT_EQ(touched, 0u) << "inputs modified";
 }
 
 }  // namespace vge::test
