@@ -196,8 +196,7 @@ void bench_gemm(const GemmArgs& a) {
       {"packed", w.view.packed_lanes != 0},
       {"tile", std::to_string(plan.tile.tm) + "x" + std::to_string(plan.tile.tn) +
                    (plan.kernel == ops::GemmKernel::CoopMat
-                        ? " of " + std::to_string(plan.coopmat.m) + "x" + std::to_string(plan.coopmat.n) + "x" +
-                              std::to_string(plan.coopmat.k) + " matrices"
+                        ? " of " + to_string(plan.coopmat) + " matrices"
                         : std::string())},
       {"device", ctx.caps().name},
       {"weight_bytes", w.view.device_bytes()},

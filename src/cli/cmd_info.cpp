@@ -37,7 +37,7 @@ void print_device(size_t i, const DeviceCaps& c, bool chosen) {
   if (c.cooperative_matrix) {
     std::string shapes;
     for (const auto& m : c.coopmat_f16_f32)
-      shapes += (shapes.empty() ? "" : ", ") + std::to_string(m.m) + "x" + std::to_string(m.n) + "x" + std::to_string(m.k);
+      shapes += (shapes.empty() ? "" : ", ") + to_string(m);
     std::printf("  cooperative matrix fp16 x fp16 + fp32 (subgroup, MxNxK): %s\n", shapes.empty() ? "none" : shapes.c_str());
   }
   if (c.timestamps)

@@ -46,6 +46,10 @@ void query_cooperative_matrix(VkInstance instance, VkPhysicalDevice pd, DeviceCa
 
 }  // namespace
 
+std::string to_string(const CoopMatShape& s) {
+  return std::to_string(s.m) + "x" + std::to_string(s.n) + "x" + std::to_string(s.k);
+}
+
 bool DeviceCaps::has_extension(const char* n) const {
   return std::find(extensions.begin(), extensions.end(), n) != extensions.end();
 }
@@ -236,7 +240,7 @@ nlohmann::json to_json(const DeviceCaps& c) {
   json heaps = json::array();
   for (auto& h : c.heaps) heaps.push_back({{"bytes", h.size}, {"device_local", h.device_local}});
   json coop_shapes = json::array();
-  for (auto& s : c.coopmat_f16_f32) coop_shapes.push_back(std::to_string(s.m) + "x" + std::to_string(s.n) + "x" + std::to_string(s.k));
+  for (auto& s : c.coopmat_f16_f32) coop_shapes.push_back(to_string(s));
   return json{
       {"name", c.name},
       {"type", c.type},
@@ -274,8 +278,8 @@ nlohmann::json to_json(const DeviceCaps& c) {
         {"shader_int8", c.shader_int8},
         {"shader_int64", c.shader_int64},
         {"integer_dot_product", c.integer_dot_product},
-        {"vulkan_memory_model", c.vulkan_memory_model},
         {"integer_dot_product_accelerated", c.integer_dot_product_accelerated},
+        {"vulkan_memory_model", c.vulkan_memory_model},
         {"cooperative_matrix", c.cooperative_matrix},
         {"cooperative_matrix_f16_f32", coop_shapes},
         {"push_descriptor", c.push_descriptor}}},

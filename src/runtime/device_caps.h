@@ -19,6 +19,7 @@ struct MemoryHeapInfo {
 struct CoopMatShape {
   uint32_t m = 0, n = 0, k = 0;
 };
+std::string to_string(const CoopMatShape& s);  // "16x16x16"
 
 struct DeviceCaps {
   std::string name;
