@@ -6,7 +6,8 @@
 // scale_msa) + pose_tokens, with modulate(x, shift, scale) = x * (1 + scale) + shift.
 //
 // Bindings:   0 x [rows, C]   1 mod [rows, 3C]   2 y [rows, C]
-// Push:       AdalnPush { uint rows; uint C; float eps; }
+// Push:       AdalnPush { uint rows; uint C; float eps; uint x_first, mod_first, y_first; } (a chunk of rows,
+//             ops/row_chunks.h: the float index of its first row in each binding)
 // Spec:       0 local_size_x (= subgroup size: one subgroup per row)
 // Dispatch:   x = min(rows, maxComputeWorkGroupCount.x)
 #extension GL_KHR_shader_subgroup_arithmetic : require
@@ -21,12 +22,15 @@ layout(push_constant) uniform Push {
   uint rows;
   uint C;
   float eps;
+  uint x_first;
+  uint mod_first;
+  uint y_first;
 } pc;
 
 void main() {
   const uint lane = gl_SubgroupInvocationID, lanes = gl_SubgroupSize;
   for (uint row = gl_WorkGroupID.x; row < pc.rows; row += gl_NumWorkGroups.x) {
-    const uint base = row * pc.C, mb = row * 3u * pc.C;
+    const uint base = pc.x_first + row * pc.C, mb = pc.mod_first + row * 3u * pc.C, yb = pc.y_first + row * pc.C;
     float s = 0.0;
     for (uint c = lane; c < pc.C; c += lanes) s += x[base + c];
     const float mean = subgroupAdd(s) / float(pc.C);
@@ -36,7 +40,7 @@ void main() {
     for (uint c = lane; c < pc.C; c += lanes) {
       const float xn = (x[base + c] - mean) * rstd;
       const float shift = mod_[mb + c], scale = mod_[mb + pc.C + c], gate = mod_[mb + 2u * pc.C + c];
-      y[base + c] = gate * (xn * (1.0 + scale) + shift) + x[base + c];
+      y[yb + c] = gate * (xn * (1.0 + scale) + shift) + x[base + c];
     }
   }
 }

@@ -1,15 +1,17 @@
 #version 450
 // Builds per-frame token sequences: special tokens first, then patch rows (+ a position embedding):
 //   out[f, t, :] = special[sel(f), t, :]                          for t < n_special
-//   out[f, t, :] = src[f*src_fstride + src_first + (t - n_special)*C ...] (+ pos[pos_first + t - n_special, :])
-// sel(f) = 0 for frame 0 and min(1, n_sets-1) for the others (VGGT's camera/register pairs).
+//   out[f, t, :] = src[f*src_fstride + src_first + (t - n_special)*C ...] (+ pos[pos_first + (t - n_special)*C ...])
+// sel(f) = 0 for frame 0 of the sequence (frame0 + f == 0) and min(1, n_sets-1) for the others (VGGT's
+// camera/register pairs). One dispatch per chunk of frames (ops/row_chunks.h).
 // Reproduces: torch.cat([cls(+pos0), registers, patches + pos_embed[1:]], 1) of DINOv2's
 // prepare_tokens_with_masks, and torch.cat([camera_token, register_token, patch_tokens], 1)
 // of the Aggregator (with slice_expand_and_flatten).
 //
 // Bindings:   0 special [n_sets, n_special, C]   1 src patches   2 pos [.., C] (ignored unless add_pos)   3 out [frames, T, C]
 // Push:       AssembleTokensPush { uint frames; uint T; uint n_special; uint C; uint n_sets;
-//             uint src_fstride; uint src_first; uint add_pos; uint pos_first; }  (strides in floats)
+//             uint src_fstride; uint src_first; uint add_pos; uint pos_first; uint out_first; uint frame0; }
+//             (strides and *_first in floats, relative to the chunk's bindings)
 // Spec:       0 local_size_x
 // Dispatch:   x = ceil(frames*T*C / local_size_x), grid-stride loop.
 layout(local_size_x_id = 0) in;
@@ -29,6 +31,8 @@ layout(push_constant) uniform Push {
   uint src_first;
   uint add_pos;
   uint pos_first;
+  uint out_first;
+  uint frame0;
 } pc;
 
 void main() {
@@ -40,13 +44,13 @@ void main() {
     const uint f = i / (pc.C * pc.T);
     float v;
     if (t < pc.n_special) {
-      const uint set = f == 0u ? 0u : min(1u, pc.n_sets - 1u);
+      const uint set = pc.frame0 + f == 0u ? 0u : min(1u, pc.n_sets - 1u);
       v = special[(set * pc.n_special + t) * pc.C + c];
     } else {
       const uint p = t - pc.n_special;
       v = src[f * pc.src_fstride + pc.src_first + p * pc.C + c];
-      if (pc.add_pos != 0u) v += pos[(pc.pos_first + p) * pc.C + c];
+      if (pc.add_pos != 0u) v += pos[pc.pos_first + p * pc.C + c];
     }
-    o[i] = v;
+    o[pc.out_first + i] = v;
   }
 }

@@ -5,7 +5,9 @@
 // nn.ReLU, torch.exp, torch.sigmoid, nn.SiLU.
 //
 // Bindings:   0 a [n] fp32 (read)   1 b [b_len] fp32 (read; ignored by unary ops)   2 y [n] fp32 (write; may alias a)
-// Push:       ElementwisePush { uint n; uint b_len; float alpha; }
+// Push:       ElementwisePush { uint n; uint b_len; float alpha; uint a_first, b_first, y_first; } (one dispatch
+//             per chunk, ops/row_chunks.h: *_first = index of the chunk's first element in each binding;
+//             chunks are whole multiples of b_len, so the broadcast index restarts at 0 in each)
 // Spec:       0 local_size_x, 1 OP (0 add, 1 mul, 2 scale, 3 gelu, 4 relu, 5 exp, 6 sigmoid, 7 silu)
 // Dispatch:   x = min(ceil(n / local_size_x), maxComputeWorkGroupCount.x); grid-stride loop.
 #extension GL_GOOGLE_include_directive : require
@@ -22,21 +24,24 @@ layout(push_constant) uniform Push {
   uint n;
   uint b_len;
   float alpha;
+  uint a_first;
+  uint b_first;
+  uint y_first;
 } pc;
 
 void main() {
   const uint stride = gl_NumWorkGroups.x * gl_WorkGroupSize.x;
   for (uint i = gl_GlobalInvocationID.x; i < pc.n; i += stride) {
-    float x = a[i];
+    float x = a[pc.a_first + i];
     float r;
-    if (OP == 0) r = x + b[i % pc.b_len];
-    else if (OP == 1) r = x * b[i % pc.b_len];
+    if (OP == 0) r = x + b[pc.b_first + i % pc.b_len];
+    else if (OP == 1) r = x * b[pc.b_first + i % pc.b_len];
     else if (OP == 2) r = x * pc.alpha;
     else if (OP == 3) r = vge_gelu(x);
     else if (OP == 4) r = max(x, 0.0);
     else if (OP == 5) r = exp(x);
     else if (OP == 6) r = vge_sigmoid(x);
     else r = x * vge_sigmoid(x);
-    y[i] = r;
+    y[pc.y_first + i] = r;
   }
 }

@@ -4,7 +4,8 @@
 // = 0 gives elementwise_affine=False.
 //
 // Bindings:   0 x [rows, C] fp32   1 weight [C]   2 bias [C]   3 y [rows, C] (may alias x)
-// Push:       LayerNormPush { uint rows; uint C; float eps; uint affine; }
+// Push:       LayerNormPush { uint rows; uint C; float eps; uint affine; uint x_first; uint y_first; }
+//             (one dispatch per chunk of rows, ops/row_chunks.h: *_first = float index of its first row)
 // Spec:       0 local_size_x (= subgroup size: one subgroup per row, no shared memory)
 // Dispatch:   x = min(rows, maxComputeWorkGroupCount.x); workgroups loop over rows.
 // Two passes over the row (mean, then centred variance) as torch does for accuracy.
@@ -22,13 +23,15 @@ layout(push_constant) uniform Push {
   uint C;
   float eps;
   uint affine;
+  uint x_first;
+  uint y_first;
 } pc;
 
 void main() {
   const uint lane = gl_SubgroupInvocationID;
   const uint lanes = gl_SubgroupSize;
   for (uint row = gl_WorkGroupID.x; row < pc.rows; row += gl_NumWorkGroups.x) {
-    const uint base = row * pc.C;
+    const uint base = pc.x_first + row * pc.C, ybase = pc.y_first + row * pc.C;
     float s = 0.0;
     for (uint c = lane; c < pc.C; c += lanes) s += x[base + c];
     const float mean = subgroupAdd(s) / float(pc.C);
@@ -40,7 +43,7 @@ void main() {
     const float rstd = inversesqrt(subgroupAdd(v) / float(pc.C) + pc.eps);
     for (uint c = lane; c < pc.C; c += lanes) {
       float t = (x[base + c] - mean) * rstd;
-      y[base + c] = pc.affine != 0u ? t * w[c] + bias[c] : t;
+      y[ybase + c] = pc.affine != 0u ? t * w[c] + bias[c] : t;
     }
   }
 }

@@ -5,7 +5,9 @@
 // Reproduces: Aggregator's (images - _resnet_mean) / _resnet_std, then PatchEmbed.proj's unfold.
 //
 // Bindings:   0 images [frames, 3, H, W] fp32   1 col [frames * gh * gw, 3*ps*ps] fp32
-// Push:       PatchIm2colPush { uint frames; uint H; uint W; uint ps; uint gh; uint gw; vec4 mean; vec4 inv_std; }
+// Push:       PatchIm2colPush { uint frames; uint H; uint W; uint ps; uint gh; uint gw; uint img_first; uint col_first;
+//             vec4 mean; vec4 inv_std; } (one dispatch per chunk of frames, ops/row_chunks.h; *_first: float
+//             index of the chunk's first frame in each binding)
 // Spec:       0 local_size_x
 // Dispatch:   x = ceil(frames*gh*gw*3*ps*ps / local_size_x), grid-stride loop.
 layout(local_size_x_id = 0) in;
@@ -20,7 +22,8 @@ layout(push_constant) uniform Push {
   uint ps;
   uint gh;
   uint gw;
-  uint pad0, pad1;
+  uint img_first;
+  uint col_first;
   vec4 mean;
   vec4 inv_std;
 } pc;
@@ -39,7 +42,7 @@ void main() {
     const uint kx = k % pc.ps;
     const uint y = (p / pc.gw) * pc.ps + ky;
     const uint x = (p % pc.gw) * pc.ps + kx;
-    const float v = img[((f * 3u + c) * pc.H + y) * pc.W + x];
-    col[i] = (v - pc.mean[c]) * pc.inv_std[c];
+    const float v = img[pc.img_first + ((f * 3u + c) * pc.H + y) * pc.W + x];
+    col[pc.col_first + i] = (v - pc.mean[c]) * pc.inv_std[c];
   }
 }

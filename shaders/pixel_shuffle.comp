@@ -5,7 +5,8 @@
 // together with linear(x, weight permuted to [(ky, kx, oc), C]).
 //
 // Bindings:   0 in [F*h*w, k*k*OC] fp32   1 out [F, h*k, w*k, OC] fp32
-// Push:       PixelShufflePush { uint F; uint h; uint w; uint k; uint OC; }
+// Push:       PixelShufflePush { uint F; uint h; uint w; uint k; uint OC; uint dst_first; } (one dispatch per
+//             chunk of frames, ops/row_chunks.h: dst_first = float index of its first frame in binding 1)
 // Spec:       0 local_size_x
 // Dispatch:   x = ceil(F*h*k*w*k*OC / local_size_x), grid-stride loop over outputs.
 layout(local_size_x_id = 0) in;
@@ -15,6 +16,7 @@ layout(std430, binding = 1) writeonly buffer Out { float dst[]; };
 
 layout(push_constant) uniform Push {
   uint F, h, w, k, OC;
+  uint dst_first;
 } pc;
 
 void main() {
@@ -27,6 +29,6 @@ void main() {
     const uint Y = (i / (pc.OC * OW)) % OH;
     const uint f = i / (pc.OC * OW * OH);
     const uint y = Y / pc.k, ky = Y % pc.k, x = X / pc.k, kx = X % pc.k;
-    dst[i] = src[((f * pc.h + y) * pc.w + x) * (pc.k * pc.k * pc.OC) + (ky * pc.k + kx) * pc.OC + oc];
+    dst[pc.dst_first + i] = src[((f * pc.h + y) * pc.w + x) * (pc.k * pc.k * pc.OC) + (ky * pc.k + kx) * pc.OC + oc];
   }
 }

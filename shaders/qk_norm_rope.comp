@@ -17,9 +17,12 @@
 // Bindings:   0 qkv [tokens, 3C] fp32 (read-write)   1 q_norm weight,bias [2d]   2 k_norm weight,bias [2d]
 //             3 rope table [max_pos, d/2] cos then [max_pos, d/2] sin (fp32)
 // Push:       QkNormRopePush { uint tokens; uint tokens_per_frame; uint patch_start; uint grid_w;
-//             uint heads; uint head_dim; uint max_pos; float eps; uint flags (1 norm, 2 rope); }
+//             uint heads; uint head_dim; uint max_pos; float eps; uint flags (1 norm, 2 rope);
+//             uint qkv_first (float index of this chunk's first token in binding 0);
+//             uint token0 (index of that token in the whole sequence: its RoPE position) }
 // Spec:       0 local_size_x
-// Dispatch:   x = ceil(tokens * heads * 2 / local_size_x) (one invocation per token, head, q|k)
+// Dispatch:   x = ceil(tokens * heads * 2 / local_size_x) (one invocation per token, head, q|k),
+//             once per chunk of tokens (ops/row_chunks.h)
 layout(local_size_x_id = 0) in;
 
 layout(std430, binding = 0) buffer QKV { float qkv[]; };
@@ -37,6 +40,8 @@ layout(push_constant) uniform Push {
   uint max_pos;
   float eps;
   uint flags;
+  uint qkv_first;
+  uint token0;
 } pc;
 
 const uint MAX_D = 256;
@@ -49,7 +54,7 @@ void main() {
   const uint t = id / (2u * pc.heads);
   const uint d = pc.head_dim;
   const uint C = pc.heads * d;
-  const uint base = t * 3u * C + which * C + h * d;
+  const uint base = pc.qkv_first + t * 3u * C + which * C + h * d;
 
   float v[MAX_D];
   for (uint i = 0; i < d; ++i) v[i] = qkv[base + i];
@@ -69,7 +74,7 @@ void main() {
   }
 
   if ((pc.flags & 2u) != 0u) {
-    const uint tl = t % pc.tokens_per_frame;
+    const uint tl = (pc.token0 + t) % pc.tokens_per_frame;
     uint py = 0u, px = 0u;
     if (tl >= pc.patch_start) {
       const uint p = tl - pc.patch_start;

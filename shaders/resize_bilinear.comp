@@ -5,7 +5,9 @@
 // the DPT heads, via custom_interpolate), on NHWC data.
 //
 // Bindings:   0 x [F, IH, IW, C] fp32 texels (R32F)   1 y: pixels [first, first + count) of [F, OH, OW, C]
-// Push:       ResizePush { uint F; uint IH; uint IW; uint OH; uint OW; uint C; float sy; float sx; uint first; uint count; }
+// Push:       ResizePush { uint F; uint IH; uint IW; uint OH; uint OW; uint C; float sy; float sx; uint first; uint count;
+//             uint y_first; } (one dispatch per chunk of output pixels, ops/row_chunks.h: `first` = the chunk's
+//             first pixel in the output, y_first = its float index in binding 1)
 // Spec:       0 local_size_x
 // Dispatch:   x = ceil(count / local_size_x), grid-stride loop over output pixels, each invocation
 //             writing the pixel's C channels (the op splits y into bindable chunks of whole pixels).
@@ -20,6 +22,7 @@ layout(push_constant) uniform Push {
   uint F, IH, IW, OH, OW, C;
   float sy, sx;  // (in - 1) / (out - 1), computed on the host as torch does (area_pixel_compute_scale)
   uint first, count;
+  uint y_first;
 } pc;
 
 void main() {
@@ -36,7 +39,7 @@ void main() {
     const uint base = f * pc.IH * pc.IW;
     const int p00 = int((base + y0 * pc.IW + x0) * pc.C), p01 = int((base + y0 * pc.IW + x1) * pc.C);
     const int p10 = int((base + y1 * pc.IW + x0) * pc.C), p11 = int((base + y1 * pc.IW + x1) * pc.C);
-    const uint out0 = j * pc.C;
+    const uint out0 = pc.y_first + j * pc.C;
     for (uint c = 0u; c < pc.C; ++c) {
       const float v00 = texelFetch(X, p00 + int(c)).x, v01 = texelFetch(X, p01 + int(c)).x;
       const float v10 = texelFetch(X, p10 + int(c)).x, v11 = texelFetch(X, p11 + int(c)).x;

@@ -18,7 +18,7 @@ endfunction()
 
 vge_add_test(test_runtime runtime/test_device_select.cpp runtime/test_memory.cpp runtime/test_recorder.cpp)
 vge_add_test(test_ops ops/test_elementwise.cpp ops/test_norm.cpp ops/test_gemm.cpp ops/test_gemm_weights.cpp ops/test_gemm_f16.cpp ops/test_gemm_coopmat.cpp ops/test_attention.cpp ops/test_tokens.cpp ops/test_conv.cpp
-         ops/test_track_sampling.cpp)
+         ops/test_track_sampling.cpp ops/test_large_bindings.cpp)
 target_link_libraries(test_ops PRIVATE vge_ops vge_ops_ref vge_quant)
 target_link_libraries(test_runtime PRIVATE vge_ops)
 

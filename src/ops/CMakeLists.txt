@@ -1,6 +1,7 @@
 # ops: one thin wrapper per shader family; checks shapes, picks the variant,
 # fills the named push-constant struct and records dispatches.
 add_library(vge_ops STATIC
+  row_chunks.cpp
   elementwise.cpp
   norm.cpp
   gemm.cpp

@@ -8,6 +8,7 @@ namespace vge::ops {
 struct AdalnPush {
   uint32_t rows, C;
   float eps;
+  uint32_t x_first, mod_first, y_first;  // float index of the chunk's first row in each binding
 };
 static_assert(sizeof(AdalnPush) <= 128);
 

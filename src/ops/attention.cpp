@@ -4,6 +4,7 @@
 #include <cstdlib>
 
 #include "ops/common.h"
+#include "ops/row_chunks.h"
 
 namespace vge::ops {
 
@@ -63,50 +64,48 @@ void attention(Recorder& rec, const AttentionShape& s, const HeadRows& q, const 
                                    {S, rows, uint32_t(s.head_dim), keys_per_lane()},
                                    S});
   const VkFormat f = VK_FORMAT_R32G32B32A32_SFLOAT;
-  // The output binding is split (by batches, then by query rows) to stay within
-  // maxStorageBufferRange; the inputs are texel buffers and need no split.
-  const uint64_t range_floats = ctx.caps().max_storage_buffer_range / 4;
+  // Q, K and V are texel buffers (bound whole: every query reads all keys); the output binding
+  // is split by batches, or by query rows within a batch when one batch is larger than a binding.
   const int64_t flops_per_query = 4 * s.nk * s.head_dim * s.heads;
   const std::string shape = std::to_string(s.batches) + "x" + std::to_string(s.heads) + "x" +
                             std::to_string(s.nq) + "x" + std::to_string(s.nk) + "x" + std::to_string(s.head_dim);
-  int64_t b_step = s.batches, t_step = s.nq;
-  auto o_floats = [&](int64_t nb, int64_t nt) { return (nb - 1) * o.bstride + (nt - 1) * o.tstride + s.heads * s.head_dim; };
-  while (b_step > 1 && uint64_t(o_floats(b_step, s.nq)) > range_floats) b_step = (b_step + 1) / 2;
-  if (b_step == 1)
-    while (t_step > int64_t(rows) && uint64_t(o_floats(1, t_step)) > range_floats) t_step = (t_step + 1) / 2;
-  for (int64_t b0 = 0; b0 < s.batches; b0 += b_step) {
-    const int64_t nb = std::min(b_step, s.batches - b0);
-    for (int64_t t0 = 0; t0 < s.nq; t0 += t_step) {
-      const int64_t nt = std::min(t_step, s.nq - t0);
-      // O's binding starts at the chunk's first element (4-byte aligned is not enough:
-      // storage offsets must meet minStorageBufferOffsetAlignment), so bind from an
-      // aligned float index below it and pass the remainder as o_base.
-      const int64_t first = o.base + b0 * o.bstride + t0 * o.tstride;
-      const int64_t align = int64_t(ctx.caps().min_storage_buffer_offset_alignment / 4);
-      const int64_t bind_at = first - first % std::max<int64_t>(align, 1);
-      const int64_t bind_len = std::min<int64_t>(o.data.numel() - bind_at, first - bind_at + o_floats(nb, nt));
-      AttentionPush p{};
-      p.nq = uint32_t(nt);
-      p.nk = uint32_t(s.nk);
-      p.q_base = uint32_t(q.base + b0 * q.bstride + t0 * q.tstride);
-      p.q_tstride = uint32_t(q.tstride);
-      p.q_bstride = uint32_t(q.bstride);
-      p.k_base = uint32_t(k.base + b0 * k.bstride);
-      p.k_tstride = uint32_t(k.tstride);
-      p.k_bstride = uint32_t(k.bstride);
-      p.v_base = uint32_t(v.base + b0 * v.bstride);
-      p.v_tstride = uint32_t(v.tstride);
-      p.v_bstride = uint32_t(v.bstride);
-      p.o_base = uint32_t(first - bind_at);
-      p.o_tstride = uint32_t(o.tstride);
-      p.o_bstride = uint32_t(o.bstride);
-      p.scale = scale;
-      const BufferSpan os = o.data.span.sub(uint64_t(bind_at) * 4, uint64_t(bind_len) * 4);
-      rec.dispatch(kern, {Binding(q.data.span, f), Binding(k.data.span, f), Binding(v.data.span, f), os}, p,
-                   {ceil_div(nt, rows), uint32_t(s.heads), uint32_t(nb)},
-                   {"attention", shape, double(flops_per_query) * nt * nb,
-                    4.0 * nb * (2.0 * nt + 2.0 * s.nk) * s.heads * s.head_dim});
-    }
+  auto record = [&](int64_t b0, int64_t nb, int64_t t0, int64_t nt, const RowChunk& c) {
+    AttentionPush p{};
+    p.nq = uint32_t(nt);
+    p.nk = uint32_t(s.nk);
+    p.q_base = uint32_t(q.base + b0 * q.bstride + t0 * q.tstride);
+    p.q_tstride = uint32_t(q.tstride);
+    p.q_bstride = uint32_t(q.bstride);
+    p.k_base = uint32_t(k.base + b0 * k.bstride);
+    p.k_tstride = uint32_t(k.tstride);
+    p.k_bstride = uint32_t(k.bstride);
+    p.v_base = uint32_t(v.base + b0 * v.bstride);
+    p.v_tstride = uint32_t(v.tstride);
+    p.v_bstride = uint32_t(v.bstride);
+    p.o_base = uint32_t(c[3].first);
+    p.o_tstride = uint32_t(o.tstride);
+    p.o_bstride = uint32_t(o.bstride);
+    p.scale = scale;
+    rec.dispatch(kern, {Binding(c[0].span, f), Binding(c[1].span, f), Binding(c[2].span, f), c[3].span}, p,
+                 {ceil_div(nt, rows), uint32_t(s.heads), uint32_t(nb)},
+                 {"attention", shape, double(flops_per_query) * nt * nb,
+                  4.0 * nb * (2.0 * nt + 2.0 * s.nk) * s.heads * s.head_dim});
+  };
+  const int64_t row_floats = s.heads * s.head_dim, batch_floats = (s.nq - 1) * o.tstride + row_floats;
+  const int64_t max_groups = ctx.caps().max_workgroup_count[2];
+  if (batch_floats <= binding_limit_elements(ctx, DType::F32, VK_FORMAT_UNDEFINED)) {
+    for (const RowChunk& c : row_chunks(ctx, "attention", s.batches,
+                                        {whole("q", q.data, f), whole("k", k.data, f), whole("v", v.data, f),
+                                         RowOperand{"o", o.data, o.base, o.bstride, batch_floats}},
+                                        1, max_groups))
+      record(c.first_row, c.rows, 0, s.nq, c);
+  } else {
+    for (int64_t b = 0; b < s.batches; ++b)
+      for (const RowChunk& c : row_chunks(ctx, "attention", s.nq,
+                                          {whole("q", q.data, f), whole("k", k.data, f), whole("v", v.data, f),
+                                           RowOperand{"o", o.data, o.base + b * o.bstride, o.tstride, row_floats}},
+                                          rows))
+        record(b, 1, c.first_row, c.rows, c);
   }
 }
 

@@ -3,6 +3,7 @@
 #include <cmath>
 
 #include "ops/common.h"
+#include "ops/row_chunks.h"
 
 namespace vge::ops {
 
@@ -46,14 +47,21 @@ void qk_norm_rope(Recorder& rec, const TensorView& qkv, int64_t heads, const Ten
   const uint32_t local = 64;
   const Kernel& k = ctx.kernel({"qk_norm_rope", std::vector<BindingKind>(4, BindingKind::Storage),
                                 sizeof(QkNormRopePush), {local}});
-  QkNormRopePush p{uint32_t(tokens), uint32_t(rope ? grid.tokens_per_frame : 1), uint32_t(grid.patch_start),
-                   uint32_t(std::max<int64_t>(grid.grid_w, 1)), uint32_t(heads), uint32_t(d), uint32_t(max_pos), eps,
-                   (q_norm ? 1u : 0u) | (rope ? 2u : 0u)};
   const BufferSpan dummy = qkv.span;
-  const int64_t items = tokens * heads * 2;
-  rec.dispatch(k, {qkv.span, q_norm ? q_norm->span : dummy, k_norm ? k_norm->span : dummy, rope ? rope->span : dummy},
-               p, {ceil_div(items, local)},
-               {"qk_norm_rope", shape_string(qkv.shape), 14.0 * items * d, 16.0 * items * d});
+  const TensorView none{dummy, {1}, DType::F32};
+  const TensorView qkv2 = qkv.reshaped({tokens, 3 * heads * d});
+  const int64_t max_groups = ctx.caps().max_workgroup_count[0];  // one invocation per token, head and q|k
+  for (const RowChunk& c : row_chunks(ctx, "qk_norm_rope", tokens,
+                                      {rows_of("qkv", qkv2), whole("q_norm", q_norm ? *q_norm : none),
+                                       whole("k_norm", k_norm ? *k_norm : none), whole("rope", rope ? *rope : none)},
+                                      1, max_groups * local / (2 * heads))) {
+    QkNormRopePush p{uint32_t(c.rows), uint32_t(rope ? grid.tokens_per_frame : 1), uint32_t(grid.patch_start),
+                     uint32_t(std::max<int64_t>(grid.grid_w, 1)), uint32_t(heads), uint32_t(d), uint32_t(max_pos), eps,
+                     (q_norm ? 1u : 0u) | (rope ? 2u : 0u), uint32_t(c[0].first), uint32_t(c.first_row)};
+    const int64_t items = c.rows * heads * 2;
+    rec.dispatch(k, {c[0].span, c[1].span, c[2].span, c[3].span}, p, {ceil_div(items, local)},
+                 {"qk_norm_rope", shape_string(qkv.shape), 14.0 * items * d, 16.0 * items * d});
+  }
 }
 
 }  // namespace vge::ops

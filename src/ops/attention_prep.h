@@ -14,6 +14,7 @@ struct QkNormRopePush {
   uint32_t tokens, tokens_per_frame, patch_start, grid_w, heads, head_dim, max_pos;
   float eps;
   uint32_t flags;
+  uint32_t qkv_first, token0;  // the chunk's first token: float index in the binding, index in the sequence
 };
 static_assert(sizeof(QkNormRopePush) <= 128);
 

@@ -1,6 +1,7 @@
 #include "ops/conv.h"
 
 #include "ops/common.h"
+#include "ops/row_chunks.h"
 
 namespace vge::ops {
 
@@ -93,24 +94,23 @@ void conv_transpose2d(Recorder& rec, const TensorView& x, const GemmWeight& weig
   if (F * h * w == 0) return;
   Context& ctx = rec.ctx();
   // Frames go in chunks so that the GEMM result and the scattered output (the same number of
-  // floats) stay within maxStorageBufferRange: 8 frames of VGGT-1B's 4× layer are 130 MiB.
+  // floats) each fit one binding: 8 frames of VGGT-1B's 4× layer are 130 MiB.
   const int64_t frame_floats = h * w * k * k * OC;
-  const int64_t range_floats = int64_t(ctx.caps().max_storage_buffer_range / 4);
-  require(frame_floats <= range_floats, "conv_transpose2d",
-          "one frame's output (" + format_bytes(uint64_t(frame_floats) * 4) + ") exceeds maxStorageBufferRange");
-  const int64_t chunk = std::min(F, range_floats / frame_floats);
+  const std::vector<RowChunk> chunks =
+      row_chunks(ctx, "conv_transpose2d", F,
+                 {rows_of("x", x.reshaped({F, h * w * C})), rows_of("y", y.reshaped({F, frame_floats}))});
+  const int64_t chunk = chunks.front().rows;
   Tensor tmp(ctx, {chunk * h * w, k * k * OC}, DType::F32, "conv_transpose2d.gemm");
   const Kernel& kern = ctx.kernel({"pixel_shuffle", {BindingKind::Storage, BindingKind::Storage}, sizeof(PixelShufflePush), {kLocal}});
   // One scratch buffer serves every chunk: the recorder's barrier between dispatches orders
   // chunk i's scatter read before chunk i+1's GEMM write.
-  for (int64_t f0 = 0; f0 < F; f0 += chunk) {
-    const int64_t n = std::min(chunk, F - f0);
+  for (const RowChunk& c : chunks) {
+    const int64_t f0 = c.first_row, n = c.rows;
     const TensorView t = tmp.view().rows(0, n * h * w);
-    const TensorView yc = y.rows(f0, n);
     linear(rec, x.rows(f0, n).reshaped({n * h * w, C}), weight, bias, t);
-    PixelShufflePush p{uint32_t(n), uint32_t(h), uint32_t(w), uint32_t(k), uint32_t(OC)};
-    rec.dispatch(kern, {t.span, yc.span}, p, {grid_groups(ctx, yc.numel(), kLocal)},
-                 {"pixel_shuffle", shape_string(yc.shape), 0, 8.0 * yc.numel()});
+    PixelShufflePush p{uint32_t(n), uint32_t(h), uint32_t(w), uint32_t(k), uint32_t(OC), uint32_t(c[1].first)};
+    rec.dispatch(kern, {t.span, c[1].span}, p, {grid_groups(ctx, n * frame_floats, kLocal)},
+                 {"pixel_shuffle", shape_string({n, h * k, w * k, OC}), 0, 8.0 * n * frame_floats});
   }
   rec.hold(std::move(tmp));
 }
@@ -128,17 +128,15 @@ void resize_bilinear(Recorder& rec, const TensorView& x, const TensorView& y) {
   const Kernel& k = ctx.kernel({"resize_bilinear", {BindingKind::UniformTexel, BindingKind::Storage}, sizeof(ResizePush), {kLocal}});
   require(uint64_t(y.numel()) < (1ull << 32), "resize_bilinear", "output beyond 32-bit indexing");
   // The output is written in chunks of whole pixels that fit a storage binding (a 518² frame
-  // with 128 channels is already 137 MB); 64-pixel multiples keep chunk offsets aligned.
-  const uint64_t max_pixels = ctx.caps().max_storage_buffer_range / 4 / uint64_t(C) / 64 * 64;
-  require(max_pixels > 0, "resize_bilinear", "64 pixels of " + std::to_string(C) + " channels exceed one storage binding");
-  const uint64_t total = uint64_t(F * OH * OW);
-  for (uint64_t first = 0; first < total; first += max_pixels) {
-    const uint64_t n = std::min(max_pixels, total - first);
+  // with 128 channels is already 137 MB); the input is read whole through a texel buffer.
+  const int64_t total = F * OH * OW;
+  for (const RowChunk& c : row_chunks(ctx, "resize_bilinear", total,
+                                      {whole("x", x, VK_FORMAT_R32_SFLOAT), rows_of("y", y.reshaped({total, C}))})) {
     ResizePush p{uint32_t(F), uint32_t(IH), uint32_t(IW), uint32_t(OH), uint32_t(OW), uint32_t(C), sy, sx,
-                 uint32_t(first), uint32_t(n)};
-    rec.dispatch(k, {Binding(x.span, VK_FORMAT_R32_SFLOAT), y.span.sub(first * C * 4, n * C * 4)}, p,
-                 {grid_groups(ctx, n, kLocal)},
-                 {"resize_bilinear", shape_string(x.shape) + "->" + shape_string(y.shape), 10.0 * n * C, 20.0 * n * C});
+                 uint32_t(c.first_row), uint32_t(c.rows), uint32_t(c[1].first)};
+    rec.dispatch(k, {Binding(c[0].span, VK_FORMAT_R32_SFLOAT), c[1].span}, p, {grid_groups(ctx, c.rows, kLocal)},
+                 {"resize_bilinear", shape_string(x.shape) + "->" + shape_string(y.shape), 10.0 * c.rows * C,
+                  20.0 * c.rows * C});
   }
 }
 

@@ -20,13 +20,15 @@ static_assert(sizeof(Im2colPush) <= 128);
 
 struct PixelShufflePush {
   uint32_t F, h, w, k, OC;
+  uint32_t dst_first;  // float index of the chunk's first frame in the output binding
 };
 static_assert(sizeof(PixelShufflePush) <= 128);
 
 struct ResizePush {
   uint32_t F, IH, IW, OH, OW, C;
   float sy, sx;
-  uint32_t first, count;
+  uint32_t first, count;  // output pixels of this chunk
+  uint32_t y_first;       // float index of the chunk's first pixel in the output binding
 };
 static_assert(sizeof(ResizePush) <= 128);
 

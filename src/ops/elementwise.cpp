@@ -1,8 +1,7 @@
 #include "ops/elementwise.h"
 
-#include <numeric>
-
 #include "ops/common.h"
+#include "ops/row_chunks.h"
 
 namespace vge::ops {
 
@@ -28,7 +27,6 @@ void run(Recorder& rec, Elementwise op, const TensorView& a, const TensorView* b
   require_f32(a, name, "a");
   require_f32(y, name, "y");
   require(a.numel() == y.numel(), name, "a " + shape_string(a.shape) + " and y " + shape_string(y.shape) + " differ in size");
-  require(a.numel() <= UINT32_MAX, name, "tensor too large for 32-bit indexing");
   int64_t b_len = 1;
   if (b) {
     require_f32(*b, name, "b");
@@ -42,24 +40,19 @@ void run(Recorder& rec, Elementwise op, const TensorView& a, const TensorView* b
                                 {BindingKind::Storage, BindingKind::Storage, BindingKind::Storage},
                                 sizeof(ElementwisePush),
                                 {local, static_cast<uint32_t>(op)}});
-  // Bindings stay within maxStorageBufferRange: split into chunks that are whole
-  // multiples of b's length so the broadcast index restarts at 0 in every chunk.
-  const uint64_t max_elems = ctx.caps().max_storage_buffer_range / 4;
-  // Chunk offsets stay 256-byte aligned: whole multiples of lcm(b_len, 64) elements. A b as
-  // large as a (no broadcast) is split with a, at the same offsets.
-  const bool b_whole = b && b_len == a.numel();
-  const uint64_t unit = b_whole ? 64 : std::lcm(uint64_t(b_len), uint64_t(64));
-  require(unit <= max_elems, name, "the broadcast operand b is larger than one storage binding");
-  const uint64_t chunk = max_elems / unit * unit;
-  const uint64_t total = uint64_t(a.numel());
+  const int64_t total = a.numel();
   if (total == 0) return;  // nothing to bind: Vulkan ranges must be non-empty
-  for (uint64_t first = 0; first < total; first += chunk) {
-    const uint64_t n = std::min(chunk, total - first);
-    ElementwisePush push{static_cast<uint32_t>(n), static_cast<uint32_t>(b_whole ? n : b_len), alpha};
-    const BufferSpan as = a.span.sub(first * 4, n * 4), ys = y.span.sub(first * 4, n * 4);
-    const BufferSpan bs = !b ? as : b_whole ? b->span.sub(first * 4, n * 4) : b->span;
-    rec.dispatch(k, {as, bs, ys}, push, {grid_groups(ctx, n, local)},
-                 {name, shape_string(a.shape), double(n), double(n) * 4.0 * (b ? 3 : 2)});
+  // Chunks are whole multiples of b's length, so the broadcast index restarts at 0 in each;
+  // a b as large as a (no broadcast) is split with it.
+  const bool b_whole = b && b_len == total;
+  const TensorView a1 = a.reshaped({total, 1}), y1 = y.reshaped({total, 1});
+  const RowOperand b_rows = !b ? whole("b (unused)", TensorView{a.span, {1}, DType::F32}) : b_whole ? rows_of("b", b->reshaped({total, 1})) : whole("b", *b);
+  for (const RowChunk& c : row_chunks(ctx, name, total, {rows_of("a", a1), b_rows, rows_of("y", y1)},
+                                      b && !b_whole ? b_len : 1)) {
+    ElementwisePush push{uint32_t(c.rows), uint32_t(b_whole ? c.rows : b_len), alpha, uint32_t(c[0].first),
+                         uint32_t(c[1].first), uint32_t(c[2].first)};
+    rec.dispatch(k, {c[0].span, c[1].span, c[2].span}, push, {grid_groups(ctx, c.rows, local)},
+                 {name, shape_string(a.shape), double(c.rows), double(c.rows) * 4.0 * (b ? 3 : 2)});
   }
 }
 

@@ -11,6 +11,7 @@ struct ElementwisePush {
   uint32_t n;
   uint32_t b_len;
   float alpha;
+  uint32_t a_first, b_first, y_first;  // index of the chunk's first element in each binding
 };
 static_assert(sizeof(ElementwisePush) <= 128);
 

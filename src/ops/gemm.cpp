@@ -6,6 +6,7 @@
 #include <utility>
 
 #include "ops/common.h"
+#include "ops/row_chunks.h"
 
 namespace vge::ops {
 
@@ -308,16 +309,12 @@ void linear(Recorder& rec, const TensorView& x, const GemmWeight& w, const Tenso
   spec.push_size = sizeof(GemmPush);
   const Kernel& kern = ctx.kernel(spec);
 
-  // Split M so that X, Y and R chunks each fit one binding (in bytes of their own dtypes); chunks
-  // of 64 rows (128 with a 2-byte operand) keep every chunk offset a multiple of 256 bytes.
+  // M is split so that X, Y and R chunks each fit one binding (ops/row_chunks.h); chunks of 64
+  // rows (128 with a 2-byte operand) keep every chunk offset a multiple of 256 bytes, so the
+  // kernels index each chunk from 0 (they take no offset).
   const uint64_t xsize = dtype_size(x.dtype), ysize = dtype_size(y.dtype);
-  const uint64_t x_limit = std::min<uint64_t>(caps.max_storage_buffer_range / xsize, caps.max_texel_buffer_elements);
-  int64_t chunk = int64_t(std::min(x_limit / uint64_t(K), caps.max_storage_buffer_range / ysize / uint64_t(N)));
-  require(chunk >= 1, "linear", "one row of x or y is larger than a binding");
-  chunk = std::min<int64_t>(chunk, int64_t(std::min(caps.max_workgroup_count[0], caps.max_workgroup_count[1])) * rows_per_group);
   const int64_t align_rows = 256 / (4 * int64_t(std::min(xsize, ysize)));
-  if (chunk >= align_rows) chunk -= chunk % align_rows;
-
+  const int64_t max_rows = int64_t(std::min(caps.max_workgroup_count[0], caps.max_workgroup_count[1])) * rows_per_group;
   uint32_t flags = (bias ? kGemmBias : 0u) | (w.has_mean ? kGemmMean : 0u) | (epi.residual ? kGemmResidual : 0u) |
                    (epi.gamma ? kGemmGamma : 0u);
   const TensorView x2 = x.reshaped({M, K}), y2 = y.reshaped({M, N});
@@ -328,11 +325,17 @@ void linear(Recorder& rec, const TensorView& x, const GemmWeight& w, const Tenso
   // buffer of `chunk` rows reused by every chunk: the recorder's barriers order the reuse).
   const bool row_sums = (plan.kernel == GemmKernel::Rotate || plan.kernel == GemmKernel::CoopMat) &&
                         w.format == WeightFormat::I8 && w.has_mean;
+  const std::vector<RowChunk> chunks =
+      row_chunks(ctx, "linear", M,
+                 {rows_of("x", x2, xfmt), rows_of("y", y2), rows_of("residual", r2)}, align_rows, max_rows);
   Tensor sums;
-  if (row_sums) sums = Tensor(ctx, {std::min(chunk, M)}, DType::F32, "linear.row_sums");
-  for (int64_t m0 = 0; m0 < M; m0 += chunk) {
-    const int64_t m = std::min(chunk, M - m0);
-    const TensorView xs = x2.rows(m0, m), ys = y2.rows(m0, m), rs = r2.rows(m0, m);
+  if (row_sums) sums = Tensor(ctx, {chunks.front().rows}, DType::F32, "linear.row_sums");
+  for (const RowChunk& c : chunks) {
+    const int64_t m = c.rows;
+    require(c[0].first == 0 && c[1].first == 0 && c[2].first == 0, "linear",
+            "x, y and the residual must start on an offset the device can bind (a view whose first row is not "
+            "aligned to minStorageBufferOffsetAlignment)");
+    const BufferSpan &xs = c[0].span, &ys = c[1].span, &rs = c[2].span;
     GemmPush push{uint32_t(m),           uint32_t(N),          uint32_t(K),
                   uint32_t(N),           uint32_t(N),          uint32_t(w.row_words),
                   uint32_t(w.n_groups),  uint32_t(w.group_size), flags};
@@ -344,17 +347,17 @@ void linear(Recorder& rec, const TensorView& x, const GemmWeight& w, const Tenso
                             2.0 * m * N * K,
                             double(xsize) * m * K + double(w.device_bytes()) + double(ysize) * m * N * (epi.residual ? 2 : 1)};
     if (plan.kernel == GemmKernel::KSplit) {
-      rec.dispatch(kern, {Binding(xs.span, K % 4 == 0 ? VK_FORMAT_R32G32B32A32_SFLOAT : VK_FORMAT_R32_SFLOAT),
-                          Binding(w.data, wfmt), bias ? bias->span : ys.span, ys.span},
+      rec.dispatch(kern, {Binding(xs, K % 4 == 0 ? VK_FORMAT_R32G32B32A32_SFLOAT : VK_FORMAT_R32_SFLOAT),
+                          Binding(w.data, wfmt), bias ? bias->span : ys, ys},
                    push, g, info);
       continue;
     }
-    const BufferSpan sums_span = row_sums ? sums.view().span.sub(0, uint64_t(m) * 4) : ys.span;
-    if (row_sums) record_row_sums(rec, xs.span, xfmt, m, K, sums_span, xsize);
+    const BufferSpan sums_span = row_sums ? sums.view().span.sub(0, uint64_t(m) * 4) : ys;
+    if (row_sums) record_row_sums(rec, xs, xfmt, m, K, sums_span, xsize);
     rec.dispatch(kern,
-                 {Binding(xs.span, xfmt), Binding(w.data, wfmt), Binding(groups_span, VK_FORMAT_R32_UINT),
-                  bias ? bias->span : ys.span, w.channel.size ? w.channel : ys.span,
-                  epi.gamma ? epi.gamma->span : ys.span, rs.span, ys.span, sums_span},
+                 {Binding(xs, xfmt), Binding(w.data, wfmt), Binding(groups_span, VK_FORMAT_R32_UINT),
+                  bias ? bias->span : ys, w.channel.size ? w.channel : ys,
+                  epi.gamma ? epi.gamma->span : ys, rs, ys, sums_span},
                  push, g, info);
   }
   if (row_sums) rec.hold(std::move(sums));

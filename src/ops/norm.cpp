@@ -1,19 +1,10 @@
 #include "ops/norm.h"
 
 #include "ops/common.h"
+#include "ops/row_chunks.h"
 
 namespace vge::ops {
 
-namespace {
-
-// Rows per dispatch so that no binding exceeds maxStorageBufferRange.
-int64_t rows_per_chunk(const Context& ctx, int64_t C) {
-  int64_t rows = std::max<int64_t>(1, int64_t(ctx.caps().max_storage_buffer_range / 4) / std::max<int64_t>(C, 1));
-  // Multiples of 64 rows keep chunk offsets aligned (64 * 4 bytes = 256 >= any minStorageBufferOffsetAlignment).
-  return rows >= 64 ? rows - rows % 64 : rows;
-}
-
-}  // namespace
 
 void layer_norm(Recorder& rec, const TensorView& x, const TensorView* weight, const TensorView* bias,
                 float eps, const TensorView& y) {
@@ -36,14 +27,13 @@ void layer_norm(Recorder& rec, const TensorView& x, const TensorView* weight, co
                                 {BindingKind::Storage, BindingKind::Storage, BindingKind::Storage, BindingKind::Storage},
                                 sizeof(LayerNormPush), {S}, S});
   const TensorView x2 = x.reshaped({rows, C}), y2 = y.reshaped({rows, C});
-  const int64_t chunk = rows_per_chunk(ctx, C);
-  for (int64_t r0 = 0; r0 < rows; r0 += chunk) {
-    const int64_t n = std::min(chunk, rows - r0);
-    LayerNormPush push{uint32_t(n), uint32_t(C), eps, weight ? 1u : 0u};
-    const TensorView xs = x2.rows(r0, n), ys = y2.rows(r0, n);
-    rec.dispatch(k, {xs.span, weight ? weight->span : xs.span, bias ? bias->span : xs.span, ys.span},
-                 push, {grid_groups(ctx, n, 1)},
-                 {"layer_norm", shape_string({n, C}), 8.0 * n * C, 12.0 * n * C});
+  const TensorView none{x.span, {1}, DType::F32};
+  for (const RowChunk& c : row_chunks(ctx, "layer_norm", rows,
+                                      {rows_of("x", x2), rows_of("y", y2), whole("weight", weight ? *weight : none),
+                                       whole("bias", bias ? *bias : none)})) {
+    LayerNormPush push{uint32_t(c.rows), uint32_t(C), eps, weight ? 1u : 0u, uint32_t(c[0].first), uint32_t(c[1].first)};
+    rec.dispatch(k, {c[0].span, c[2].span, c[3].span, c[1].span}, push, {grid_groups(ctx, c.rows, 1)},
+                 {"layer_norm", shape_string({c.rows, C}), 8.0 * c.rows * C, 12.0 * c.rows * C});
   }
 }
 
@@ -59,12 +49,10 @@ void softmax(Recorder& rec, const TensorView& x, float scale, const TensorView& 
   const Kernel& k = ctx.kernel({"softmax", {BindingKind::Storage, BindingKind::Storage},
                                 sizeof(SoftmaxPush), {S}, S});
   const TensorView x2 = x.reshaped({rows, C}), y2 = y.reshaped({rows, C});
-  const int64_t chunk = rows_per_chunk(ctx, C);
-  for (int64_t r0 = 0; r0 < rows; r0 += chunk) {
-    const int64_t n = std::min(chunk, rows - r0);
-    SoftmaxPush push{uint32_t(n), uint32_t(C), scale};
-    rec.dispatch(k, {x2.rows(r0, n).span, y2.rows(r0, n).span}, push, {grid_groups(ctx, n, 1)},
-                 {"softmax", shape_string({n, C}), 5.0 * n * C, 8.0 * n * C});
+  for (const RowChunk& c : row_chunks(ctx, "softmax", rows, {rows_of("x", x2), rows_of("y", y2)})) {
+    SoftmaxPush push{uint32_t(c.rows), uint32_t(C), scale, uint32_t(c[0].first), uint32_t(c[1].first)};
+    rec.dispatch(k, {c[0].span, c[1].span}, push, {grid_groups(ctx, c.rows, 1)},
+                 {"softmax", shape_string({c.rows, C}), 5.0 * c.rows * C, 8.0 * c.rows * C});
   }
 }
 

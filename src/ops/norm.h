@@ -11,6 +11,7 @@ struct LayerNormPush {
   uint32_t C;
   float eps;
   uint32_t affine;
+  uint32_t x_first, y_first;  // float index of the chunk's first row in each binding
 };
 static_assert(sizeof(LayerNormPush) <= 128);
 
@@ -18,6 +19,7 @@ struct SoftmaxPush {
   uint32_t rows;
   uint32_t C;
   float scale;
+  uint32_t x_first, y_first;
 };
 static_assert(sizeof(SoftmaxPush) <= 128);
 

@@ -1,6 +1,7 @@
 #include "ops/tokens.h"
 
 #include "ops/common.h"
+#include "ops/row_chunks.h"
 
 namespace vge::ops {
 
@@ -9,10 +10,6 @@ constexpr uint32_t kLocal = 64;
 
 const Kernel& simple_kernel(Context& ctx, const char* shader, size_t bindings, uint32_t push_size) {
   return ctx.kernel({shader, std::vector<BindingKind>(bindings, BindingKind::Storage), push_size, {kLocal}});
-}
-
-void require_u32(int64_t v, const char* op) {
-  require(v >= 0 && v <= int64_t(UINT32_MAX), op, "index range beyond 32 bits");
 }
 }  // namespace
 
@@ -28,13 +25,18 @@ void patch_im2col(Recorder& rec, const TensorView& images, int64_t ps, const std
   const int64_t gh = H / ps, gw = W / ps, K = 3 * ps * ps;
   require(col.shape == Shape({F * gh * gw, K}), "patch_im2col",
           "col must be " + shape_string({F * gh * gw, K}) + ", got " + shape_string(col.shape));
-  require_u32(col.numel(), "patch_im2col");
   Context& ctx = rec.ctx();
-  PatchIm2colPush p{uint32_t(F), uint32_t(H), uint32_t(W), uint32_t(ps), uint32_t(gh), uint32_t(gw), 0, 0,
-                    {mean[0], mean[1], mean[2], 0}, {1 / std[0], 1 / std[1], 1 / std[2], 0}};
-  rec.dispatch(simple_kernel(ctx, "patch_im2col", 2, sizeof p), {images.span, col.span}, p,
-               {grid_groups(ctx, col.numel(), kLocal)},
-               {"patch_im2col", shape_string(images.shape), 2.0 * col.numel(), 8.0 * col.numel()});
+  const Kernel& k = simple_kernel(ctx, "patch_im2col", 2, sizeof(PatchIm2colPush));
+  for (const RowChunk& c : row_chunks(ctx, "patch_im2col", F,
+                                      {rows_of("images", images.reshaped({F, 3 * H * W})),
+                                       rows_of("col", col.reshaped({F, gh * gw * K}))})) {
+    PatchIm2colPush p{uint32_t(c.rows), uint32_t(H), uint32_t(W), uint32_t(ps), uint32_t(gh), uint32_t(gw),
+                      uint32_t(c[0].first), uint32_t(c[1].first),
+                      {mean[0], mean[1], mean[2], 0}, {1 / std[0], 1 / std[1], 1 / std[2], 0}};
+    const int64_t n = c.rows * gh * gw * K;
+    rec.dispatch(k, {c[0].span, c[1].span}, p, {grid_groups(ctx, n, kLocal)},
+                 {"patch_im2col", shape_string(images.shape), 2.0 * n, 8.0 * n});
+  }
 }
 
 void assemble_tokens(Recorder& rec, const TensorView& special, const TokenSource& src, const TensorView* pos,
@@ -47,14 +49,21 @@ void assemble_tokens(Recorder& rec, const TensorView& special, const TokenSource
   const int64_t last_src = src.first + (F - 1) * src.frame_stride + (T - n_special) * C;
   require(last_src <= src.data.numel(), "assemble_tokens", "patch rows reach past the source tensor");
   if (pos) require((pos_first + T - n_special) * C <= pos->numel(), "assemble_tokens", "pos embed too short");
-  require_u32(out.numel(), "assemble_tokens");
   Context& ctx = rec.ctx();
-  AssembleTokensPush p{uint32_t(F), uint32_t(T), uint32_t(n_special), uint32_t(C), uint32_t(special.shape[0]),
-                       uint32_t(src.frame_stride), uint32_t(src.first), pos ? 1u : 0u, uint32_t(pos_first)};
-  rec.dispatch(simple_kernel(ctx, "assemble_tokens", 4, sizeof p),
-               {special.span, src.data.span, pos ? pos->span : special.span, out.span}, p,
-               {grid_groups(ctx, out.numel(), kLocal)},
-               {"assemble_tokens", shape_string(out.shape), 0, 12.0 * out.numel()});
+  const Kernel& k = simple_kernel(ctx, "assemble_tokens", 4, sizeof(AssembleTokensPush));
+  const int64_t patches = T - n_special;
+  const RowOperand pos_rows = pos ? RowOperand{"pos", *pos, pos_first * C, 0, patches * C} : whole("pos", special);
+  for (const RowChunk& c : row_chunks(ctx, "assemble_tokens", F,
+                                      {whole("special", special),
+                                       RowOperand{"src", src.data, src.first, src.frame_stride, patches * C},
+                                       pos_rows, rows_of("out", out.reshaped({F, T * C}))})) {
+    AssembleTokensPush p{uint32_t(c.rows), uint32_t(T), uint32_t(n_special), uint32_t(C), uint32_t(special.shape[0]),
+                         uint32_t(src.frame_stride), uint32_t(c[1].first), pos ? 1u : 0u, uint32_t(c[2].first),
+                         uint32_t(c[3].first), uint32_t(c.first_row)};
+    const int64_t n = c.rows * T * C;
+    rec.dispatch(k, {c[0].span, c[1].span, c[2].span, c[3].span}, p, {grid_groups(ctx, n, kLocal)},
+                 {"assemble_tokens", shape_string(out.shape), 0, 12.0 * n});
+  }
 }
 
 void copy_rows(Recorder& rec, const TensorView& src, int64_t src_first, int64_t src_stride, const TensorView& dst,
@@ -63,14 +72,16 @@ void copy_rows(Recorder& rec, const TensorView& src, int64_t src_first, int64_t 
   require(src.dtype == dst.dtype && dtype_size(src.dtype) == 4, "copy_rows", "32-bit tensors only");
   require(src_first + (rows - 1) * src_stride + cols <= src.numel(), "copy_rows", "source range out of bounds");
   require(dst_first + (rows - 1) * dst_stride + cols <= dst.numel(), "copy_rows", "destination range out of bounds");
-  require_u32(dst.numel(), "copy_rows");
-  require_u32(src.numel(), "copy_rows");
   Context& ctx = rec.ctx();
-  CopyRowsPush p{uint32_t(rows), uint32_t(cols), uint32_t(src_first), uint32_t(src_stride), uint32_t(dst_first),
-                 uint32_t(dst_stride)};
-  rec.dispatch(simple_kernel(ctx, "copy_rows", 2, sizeof p), {src.span, dst.span}, p,
-               {grid_groups(ctx, rows * cols, kLocal)},
-               {"copy_rows", std::to_string(rows) + "x" + std::to_string(cols), 0, 8.0 * rows * cols});
+  const Kernel& k = simple_kernel(ctx, "copy_rows", 2, sizeof(CopyRowsPush));
+  for (const RowChunk& c : row_chunks(ctx, "copy_rows", rows,
+                                      {RowOperand{"src", src, src_first, src_stride, cols},
+                                       RowOperand{"dst", dst, dst_first, dst_stride, cols}})) {
+    CopyRowsPush p{uint32_t(c.rows), uint32_t(cols), uint32_t(c[0].first), uint32_t(src_stride), uint32_t(c[1].first),
+                   uint32_t(dst_stride)};
+    rec.dispatch(k, {c[0].span, c[1].span}, p, {grid_groups(ctx, c.rows * cols, kLocal)},
+                 {"copy_rows", std::to_string(rows) + "x" + std::to_string(cols), 0, 8.0 * c.rows * cols});
+  }
 }
 
 }  // namespace vge::ops

@@ -12,7 +12,8 @@
 namespace vge::ops {
 
 struct PatchIm2colPush {
-  uint32_t frames, H, W, ps, gh, gw, pad0, pad1;
+  uint32_t frames, H, W, ps, gh, gw;
+  uint32_t img_first, col_first;  // float index of the chunk's first frame in each binding
   float mean[4];
   float inv_std[4];
 };
@@ -20,6 +21,8 @@ static_assert(sizeof(PatchIm2colPush) <= 128);
 
 struct AssembleTokensPush {
   uint32_t frames, T, n_special, C, n_sets, src_fstride, src_first, add_pos, pos_first;
+  uint32_t out_first;  // float index of the chunk's first frame in the out binding
+  uint32_t frame0;     // index of the chunk's first frame in the sequence (frame 0 takes special set 0)
 };
 static_assert(sizeof(AssembleTokensPush) <= 128);
 

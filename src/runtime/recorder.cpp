@@ -11,8 +11,9 @@ namespace vge {
 namespace {
 constexpr uint32_t kSetsPerPool = 512;
 constexpr uint32_t kQueriesPerPool = 2048;  // two per dispatch
+}  // namespace
 
-uint64_t texel_bytes(VkFormat f) {
+uint64_t texel_format_bytes(VkFormat f) {
   switch (f) {
     case VK_FORMAT_R32G32B32A32_SFLOAT: case VK_FORMAT_R32G32B32A32_UINT: case VK_FORMAT_R32G32B32A32_SINT: return 16;
     case VK_FORMAT_R16G16B16A16_SFLOAT: case VK_FORMAT_R32G32_SFLOAT: case VK_FORMAT_R32G32_UINT: return 8;
@@ -21,7 +22,7 @@ uint64_t texel_bytes(VkFormat f) {
     default: return 4;  // R32_*, R8G8B8A8_*, R16G16_*
   }
 }
-}  // namespace
+
 
 Recorder::Recorder(Context& ctx, bool timestamps) : ctx_(ctx) {
   timestamps_ = timestamps && ctx.caps().timestamps;
@@ -186,7 +187,7 @@ void Recorder::check_binding(const Kernel& k, uint32_t i, const Binding& b) cons
                 format_bytes(b.span.size) + " exceeds maxStorageBufferRange (" +
                 format_bytes(caps.max_storage_buffer_range) + "); the op must split it");
   // Texel buffers are limited in elements, not bytes: how big reads reach past 128 MiB.
-  if (!storage && b.span.size / texel_bytes(b.texel_format) > caps.max_texel_buffer_elements)
+  if (!storage && b.span.size / texel_format_bytes(b.texel_format) > caps.max_texel_buffer_elements)
     throw Error("kernel " + k.spec.shader + ": texel binding " + std::to_string(i) + " of " +
                 format_bytes(b.span.size) + " exceeds maxTexelBufferElements (" +
                 std::to_string(caps.max_texel_buffer_elements) + ")");

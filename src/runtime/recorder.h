@@ -27,6 +27,9 @@ struct Binding {
   Binding(const BufferSpan& s, VkFormat f) : span(s), texel_format(f) {}
 };
 
+// Bytes of one texel of the formats the kernels bind as texel buffers.
+uint64_t texel_format_bytes(VkFormat f);
+
 struct Groups {
   uint32_t x = 1, y = 1, z = 1;
 };

@@ -150,6 +150,22 @@ void patch_embed_conv(std::span<const float> images, int64_t F, int64_t H, int64
         }
 }
 
+std::vector<float> patch_im2col(std::span<const float> images, int64_t F, int64_t H, int64_t W, int64_t ps,
+                                const float mean[3], const float std_[3]) {
+  const int64_t gh = H / ps, gw = W / ps, K = 3 * ps * ps;
+  std::vector<float> col(size_t(F * gh * gw * K));
+  for (int64_t f = 0; f < F; ++f)
+    for (int64_t p = 0; p < gh * gw; ++p)
+      for (int64_t c = 0; c < 3; ++c)
+        for (int64_t ky = 0; ky < ps; ++ky)
+          for (int64_t kx = 0; kx < ps; ++kx) {
+            const int64_t y = (p / gw) * ps + ky, x = (p % gw) * ps + kx;
+            const float v = images[size_t(((f * 3 + c) * H + y) * W + x)];
+            col[size_t((f * gh * gw + p) * K + (c * ps + ky) * ps + kx)] = (v - mean[c]) / std_[c];
+          }
+  return col;
+}
+
 void adaln_modulate(std::span<const float> x, std::span<const float> mod, int64_t rows, int64_t C, float eps,
                     std::span<float> y) {
   std::vector<float> n(rows * C);

@@ -44,6 +44,11 @@ void patch_embed_conv(std::span<const float> images, int64_t F, int64_t H, int64
                       std::span<const float> weight, std::span<const float> bias, int64_t C, const float mean[3],
                       const float std_[3], std::span<float> out);
 
+// The patch embed's normalise + unfold: col[f*gh*gw + p, c*ps*ps + ky*ps + kx] = (img - mean[c]) / std[c],
+// images [F, 3, H, W] (the input of PatchEmbed.proj as a GEMM).
+std::vector<float> patch_im2col(std::span<const float> images, int64_t F, int64_t H, int64_t W, int64_t ps,
+                                const float mean[3], const float std_[3]);
+
 // gate * (LayerNorm(x) * (1 + scale) + shift) + x, mod = [shift | scale | gate].
 void adaln_modulate(std::span<const float> x, std::span<const float> mod, int64_t rows, int64_t C, float eps,
                     std::span<float> y);
