@@ -1,7 +1,9 @@
 // `vggt-edge bench model --weights W [--config C] --frames S --size WxH [--heads ...] [--json]`:
 // the whole forward pass on random images: wall time per module (patch_embed,
-// aggregator, each head), peak device memory and peak host RSS, next to the
-// official PyTorch fp32 CPU figures of this machine class (MODEL_NOTES.md).
+// aggregator, each head), peak device memory and peak host RSS.
+// `--memory-only` records everything and executes nothing (peak device memory in seconds); without
+// --weights it records the config's shapes alone (`--scheme`, model/shapes_only_checkpoint.h), and
+// `--sweep-frames 1,2,4,...` prints peak memory against S (a table, `--plot` a PNG).
 #include <sys/resource.h>
 
 #include <unistd.h>
@@ -20,6 +22,8 @@
 #include "model/config.h"
 #include "model/residency.h"
 #include "model/residency_json.h"
+#include "model/shapes_only_checkpoint.h"
+#include "eval/plots.h"
 #include "model/vggt.h"
 #include "runtime/context.h"
 #include "runtime/vk_check.h"
@@ -29,28 +33,43 @@ namespace vge::cli {
 namespace {
 
 struct ModelArgs {
-  std::string weights, config, size = "518x392", heads = "camera,depth,point", residency = "auto";
+  std::string weights, config, size = "518x392", heads = "camera,depth,point", residency = "auto", scheme = "int8";
+  std::string plot;
+  std::vector<int64_t> sweep_frames;
   int64_t frames = 1, queries = 256;
   bool json = false;
   bool memory_only = false;
 };
 
-void bench_model(const ModelArgs& a) {
-  int64_t W = 0, H = 0;
-  if (std::sscanf(a.size.c_str(), "%ldx%ld", &W, &H) != 2 || W <= 0 || H <= 0 || W % 14 || H % 14)
-    throw Error("--size " + a.size + ": expected WxH, multiples of 14 (e.g. 518x392)");
-  model::VggtConfig cfg = a.config.empty() ? model::vggt_1b_config() : model::load_config(a.config);
-  const model::HeadSet heads = model::parse_heads(a.heads);
+struct ModelRun {
+  nlohmann::json json;
+  model::ResidencyDecision residency;
+  std::vector<std::pair<std::string, double>> stages;
+  double seconds = 0;
+  uint64_t peak = 0, peak_reserved = 0;
+  bool streamed = false;
+};
+
+std::shared_ptr<const io::SafetensorsFile> open_weights(const ModelArgs& a, const model::VggtConfig& cfg,
+                                                        const model::HeadSet& heads) {
+  if (a.weights.empty()) return model::shapes_only_checkpoint(cfg, a.scheme);
   auto file = std::make_shared<io::SafetensorsFile>(a.weights);
   model::require_valid_checkpoint(*file, model::checkpoint_spec(cfg), heads);
-  Context ctx;
+  return file;
+}
+
+ModelRun run_model(Context& ctx, const ModelArgs& a, const model::VggtConfig& cfg, const model::HeadSet& heads,
+                   const std::shared_ptr<const io::SafetensorsFile>& file, int64_t frames, int64_t W, int64_t H) {
   model::Weights weights(ctx, file);
   // Before the images are allocated: the dry run counts its own.
   const model::ResidencyDecision residency =
-      model::apply_residency(a.residency, weights, cfg, heads, a.frames, H, W, a.queries);
+      model::apply_residency(a.residency, weights, cfg, heads, frames, H, W, a.queries);
   if (!a.json && isatty(fileno(stderr))) std::fprintf(stderr, "weights %s\n", residency.reason.c_str());
-  auto img = random_floats(size_t(a.frames * 3 * H * W), 5, 0.f, 1.f);
-  Tensor images = Tensor::from_host(ctx, {a.frames, 3, H, W}, img.data(), "images");
+  // Memory-only runs read nothing: the images need no values.
+  Tensor images = a.memory_only ? Tensor(ctx, {frames, 3, H, W}, DType::F32, "images") : [&] {
+    auto img = random_floats(size_t(frames * 3 * H * W), 5, 0.f, 1.f);
+    return Tensor::from_host(ctx, {frames, 3, H, W}, img.data(), "images");
+  }();
   model::Vggt vggt(weights, cfg, heads);
   const model::QueryPoints queries = model::grid_query_points(a.queries, W, H);
   Recorder rec(ctx);
@@ -64,31 +83,98 @@ void bench_model(const ModelArgs& a) {
   const auto t0 = std::chrono::steady_clock::now();
   const auto out = vggt.forward(rec, images, nullptr, progress, &queries);
   const double total = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  const auto& mem = ctx.allocator().stats();
+  ModelRun r;
+  r.residency = residency;
+  r.stages.assign(out.stage_seconds.begin(), out.stage_seconds.end());
+  r.seconds = total;
+  r.peak = mem.peak_in_use;
+  r.peak_reserved = mem.peak_reserved;
+  r.streamed = weights.streaming();
+  nlohmann::json stages = nlohmann::json::object();
+  for (auto& [name, sec] : out.stage_seconds) stages[name] = sec;
+  r.json = {{"op", "model"}, {"config", cfg.name}, {"weights", a.weights.empty() ? file->path().string() : a.weights},
+            {"frames", frames}, {"width", W}, {"height", H}, {"heads", heads.to_string()}, {"device", ctx.caps().name},
+            {"weights_streamed", r.streamed}, {"residency", model::residency_json(a.residency, residency)},
+            {"memory_only", a.memory_only}, {"seconds", total}, {"stages", stages}, {"peak_device_bytes", r.peak},
+            {"peak_device_reserved_bytes", r.peak_reserved}};
+  return r;
+}
+
+double peak_rss_gib() {
   rusage ru{};
   getrusage(RUSAGE_SELF, &ru);
-  const double rss_gib = double(ru.ru_maxrss) * 1024.0 / double(1ull << 30);
-  const auto& mem = ctx.allocator().stats();
+  return double(ru.ru_maxrss) * 1024.0 / double(1ull << 30);
+}
 
-  nlohmann::json stages = nlohmann::json::object();
-  for (auto& [name, s] : out.stage_seconds) stages[name] = s;
-  nlohmann::json j{{"op", "model"}, {"config", cfg.name}, {"frames", a.frames}, {"width", W}, {"height", H},
-                   {"heads", heads.to_string()}, {"device", ctx.caps().name}, {"weights_streamed", weights.streaming()},
-                   {"residency", model::residency_json(a.residency, residency)},
-                   {"memory_only", a.memory_only}, {"seconds", total}, {"stages", stages}, {"peak_device_bytes", mem.peak_in_use},
-                   {"peak_device_reserved_bytes", mem.peak_reserved}, {"peak_host_rss_bytes", uint64_t(ru.ru_maxrss) * 1024}};
+// Peak device memory against S: one memory-only recording per frame count, a table (and a plot).
+void sweep_frames(const ModelArgs& a, const model::VggtConfig& cfg, const model::HeadSet& heads, int64_t W, int64_t H) {
+  auto file = open_weights(a, cfg, heads);
+  Context ctx;
+  nlohmann::json rows = nlohmann::json::array();
+  eval::StrategyCurve curve{"peak device memory", {}, {}, {}};
+  if (!a.json)
+    std::printf("model %s, %s weights, %lldx%lld, heads %s, on %s — memory only (nothing executed)\n"
+                "  %6s  %14s  %14s  %s\n",
+                cfg.name.c_str(), a.weights.empty() ? a.scheme.c_str() : a.weights.c_str(), (long long)W, (long long)H,
+                heads.to_string().c_str(), ctx.caps().name.c_str(), "S", "peak in use", "peak reserved", "weights");
+  for (int64_t S : a.sweep_frames) {
+    std::string error;
+    ModelRun r;
+    try {
+      r = run_model(ctx, a, cfg, heads, file, S, W, H);
+    } catch (const OutOfDeviceMemory& e) {
+      error = e.what();
+    }
+    if (!error.empty()) {
+      rows.push_back({{"frames", S}, {"error", error}});
+      if (!a.json) std::printf("  %6lld  out of device memory: %s\n", (long long)S, error.c_str());
+      continue;
+    }
+    rows.push_back(r.json);
+    curve.frames.push_back(double(S));
+    curve.mean.push_back(double(r.peak) / double(1ull << 30));
+    if (!a.json)
+      std::printf("  %6lld  %14s  %14s  %s\n", (long long)S, format_bytes(r.peak).c_str(),
+                  format_bytes(r.peak_reserved).c_str(), r.streamed ? "streamed" : "resident");
+  }
+  if (!a.plot.empty() && !curve.frames.empty())
+    eval::plot_metric_vs_frames(a.plot, {curve},
+                                cfg.name + " peak device memory, " + std::to_string(W) + "x" + std::to_string(H) + ", " +
+                                    heads.to_string(),
+                                "GiB");
+  if (a.json) std::cout << nlohmann::json{{"op", "model_memory_sweep"}, {"runs", rows}}.dump(2) << "\n";
+}
+
+void bench_model(const ModelArgs& a) {
+  int64_t W = 0, H = 0;
+  if (std::sscanf(a.size.c_str(), "%ldx%ld", &W, &H) != 2 || W <= 0 || H <= 0 || W % 14 || H % 14)
+    throw CLI::ValidationError("--size", a.size + ": expected WxH, multiples of 14 (e.g. 518x392)");
+  if (a.weights.empty() && !a.memory_only)
+    throw CLI::RequiredError("--weights (only --memory-only runs without a checkpoint)");
+  if (!a.sweep_frames.empty() && !a.memory_only) throw CLI::ValidationError("--sweep-frames", "needs --memory-only");
+  const model::VggtConfig cfg = a.config.empty() ? model::vggt_1b_config() : model::load_config(a.config);
+  const model::HeadSet heads = model::parse_heads(a.heads);
+  if (!a.sweep_frames.empty()) return sweep_frames(a, cfg, heads, W, H);
+  auto file = open_weights(a, cfg, heads);
+  Context ctx;
+  const ModelRun r = run_model(ctx, a, cfg, heads, file, a.frames, W, H);
+  nlohmann::json j = r.json;
+  j["peak_host_rss_bytes"] = uint64_t(peak_rss_gib() * double(1ull << 30));
   if (a.json) {
     std::cout << j.dump(2) << "\n";
     return;
   }
   std::printf("model %s: S=%lld %lldx%lld, heads %s, on %s (weights %s)%s\n", cfg.name.c_str(), (long long)a.frames,
               (long long)W, (long long)H, heads.to_string().c_str(), ctx.caps().name.c_str(),
-              weights.streaming() ? "streamed per module" : "resident",
+              r.streamed ? "streamed per module" : "resident",
               a.memory_only ? " — memory only: nothing executed, the times are not the model's" : "");
-  std::printf("  weights %s\n", residency.reason.c_str());
-  for (auto& [name, s] : out.stage_seconds) std::printf("  %-12s %8.2f s\n", name.c_str(), s);
-  std::printf("  %-12s %8.2f s\n", "total", total);
-  std::printf("  peak device memory %s (reserved %s), peak host RSS %.2f GiB\n", format_bytes(mem.peak_in_use).c_str(),
-              format_bytes(mem.peak_reserved).c_str(), rss_gib);
+  if (a.weights.empty()) std::printf("  weights: %s\n", file->path().c_str());
+  std::printf("  weights %s\n", r.residency.reason.c_str());
+  for (auto& [name, sec] : r.stages) std::printf("  %-12s %8.2f s\n", name.c_str(), sec);
+  std::printf("  %-12s %8.2f s\n", "total", r.seconds);
+  std::printf("  peak device memory %s (reserved %s), peak host RSS %.2f GiB\n", format_bytes(r.peak).c_str(),
+              format_bytes(r.peak_reserved).c_str(), peak_rss_gib());
 }
 
 }  // namespace
@@ -96,7 +182,15 @@ void bench_model(const ModelArgs& a) {
 void add_bench_model(CLI::App* bench) {
   auto a = std::make_shared<ModelArgs>();
   auto* cmd = bench->add_subcommand("model", "the whole VGGT forward pass: time per module and peak memory");
-  cmd->add_option("--weights", a->weights, "checkpoint (.safetensors)")->required()->check(CLI::ExistingFile);
+  cmd->add_option("--weights", a->weights,
+                  "checkpoint (.safetensors); with --memory-only it may be left out: the config's shapes are recorded")
+      ->check(CLI::ExistingFile);
+  cmd->add_option("--scheme", a->scheme, "without --weights: the weights' format fp32 | fp16 | int8 | int4 (default int8)")
+      ->check(CLI::IsMember({"fp32", "fp16", "int8", "int4"}));
+  cmd->add_option("--sweep-frames", a->sweep_frames, "with --memory-only: peak device memory for each S of this list")
+      ->delimiter(',')
+      ->check(CLI::PositiveNumber);
+  cmd->add_option("--plot", a->plot, "with --sweep-frames: write peak memory vs S as this PNG");
   cmd->add_option("--config", a->config, "config.json (default VGGT-1B)")->check(CLI::ExistingFile);
   cmd->add_option("--frames", a->frames, "frames S")->check(CLI::PositiveNumber);
   cmd->add_option("--size", a->size, "WxH, multiples of 14 (default 518x392)");

@@ -97,6 +97,19 @@ SafetensorsFile::SafetensorsFile(std::filesystem::path path) : path_(std::move(p
   }
 }
 
+SafetensorsFile SafetensorsFile::header_only(std::filesystem::path label, std::string_view header_json) {
+  SafetensorsFile f;
+  f.path_ = std::move(label);
+  // The data section is as long as the tensors' offsets say: the layout check still runs.
+  uint64_t end = 0;
+  f.data_bytes_ = UINT64_MAX;
+  f.parse_header(header_json);
+  for (const auto& t : f.tensors_) end = std::max(end, t.end);
+  f.data_bytes_ = end;
+  f.check_layout();
+  return f;
+}
+
 SafetensorsFile::~SafetensorsFile() { unmap(); }
 
 SafetensorsFile::SafetensorsFile(SafetensorsFile&& o) noexcept { *this = std::move(o); }
@@ -259,12 +272,13 @@ DType SafetensorsFile::dtype(std::string_view name) const {
 
 std::span<const std::byte> SafetensorsFile::data(std::string_view name) const {
   const TensorInfo& t = info(name);
+  if (!has_data()) fail(name, "this checkpoint holds shapes only (no data): it can be recorded memory-only, not run");
   return {data_ + t.begin, size_t(t.bytes())};
 }
 
 void SafetensorsFile::drop_pages(std::string_view name) const {
   const TensorInfo& t = info(name);
-  if (t.bytes() == 0) return;
+  if (t.bytes() == 0 || !has_data()) return;
   // Whole pages covering the tensor: a neighbour's page dropped too is only re-read
   // from the file (the mapping is private and never written).
   const uintptr_t page = uintptr_t(::sysconf(_SC_PAGESIZE));
@@ -283,6 +297,10 @@ void SafetensorsFile::read_f32(std::string_view name, std::span<float> out) cons
   const TensorInfo& t = info(name);
   if (out.size() != size_t(t.numel()))
     fail(name, "read_f32 into " + std::to_string(out.size()) + " floats, tensor has " + std::to_string(t.numel()));
+  if (!has_data()) {  // shapes only: zeros (the few host-side tensors of a memory-only run)
+    std::fill(out.begin(), out.end(), 0.f);
+    return;
+  }
   if (!convert_to_f32(t.dtype_name, data_ + t.begin, out.size(), out.data()))
     fail(name, "dtype " + t.dtype_name + " cannot be read as float32 (F32, F16, BF16, F64 can)");
 }

@@ -52,6 +52,12 @@ class SafetensorsFile {
  public:
   // Maps and validates the whole file; throws SafetensorsError (or io::IoError if it cannot be opened).
   explicit SafetensorsFile(std::filesystem::path path);
+  // A checkpoint described by its header alone, with no data section: what a config implies
+  // (model/shapes_only_checkpoint.h), for memory-only runs without a 5 GB file. Validated as a
+  // file's header is; `label` stands in for the path in messages. data() throws; read_f32 and
+  // to_f32 give zeros.
+  static SafetensorsFile header_only(std::filesystem::path label, std::string_view header_json);
+  bool has_data() const { return map_ != nullptr; }
   ~SafetensorsFile();
   SafetensorsFile(SafetensorsFile&& other) noexcept;
   SafetensorsFile& operator=(SafetensorsFile&& other) noexcept;
@@ -87,6 +93,7 @@ class SafetensorsFile {
   void read_f32(std::string_view name, std::span<float> out) const;
 
  private:
+  SafetensorsFile() = default;
   [[noreturn]] void fail(std::string_view tensor, const std::string& what) const;
   void parse_header(std::string_view header);
   void check_layout();

@@ -8,6 +8,13 @@ namespace vge::io {
 
 namespace {
 
+uint64_t tensor_bytes(const TensorDecl& t, bool* overflow) {
+  uint64_t bytes = dtype_size(t.dtype);
+  for (int64_t d : t.shape)
+    if (d < 0 || __builtin_mul_overflow(bytes, uint64_t(d), &bytes)) *overflow = true;
+  return bytes;
+}
+
 // Header order is declaration order: ordered_json keeps insertion order.
 std::string make_header(const std::vector<TensorDecl>& tensors, const std::vector<uint64_t>& sizes,
                         const Metadata& metadata) {
@@ -31,6 +38,16 @@ std::string make_header(const std::vector<TensorDecl>& tensors, const std::vecto
 
 }  // namespace
 
+std::string safetensors_header(const std::vector<TensorDecl>& tensors, const Metadata& metadata) {
+  std::vector<uint64_t> sizes;
+  for (const auto& t : tensors) {
+    bool overflow = false;
+    sizes.push_back(tensor_bytes(t, &overflow));
+    if (overflow) throw SafetensorsError(t.name + ": shape " + shape_string(t.shape) + " is negative or too large");
+  }
+  return make_header(tensors, sizes, metadata);
+}
+
 SafetensorsWriter::SafetensorsWriter(std::filesystem::path path, std::vector<TensorDecl> tensors,
                                      const Metadata& metadata, bool overwrite)
     : file_(std::move(path), overwrite), tensors_(std::move(tensors)) {
@@ -39,11 +56,11 @@ SafetensorsWriter::SafetensorsWriter(std::filesystem::path path, std::vector<Ten
     if (t.name.empty()) fail("", "a tensor has an empty name");
     if (t.name == "__metadata__") fail(t.name, "the name is reserved for the metadata map");
     if (!seen.insert(t.name).second) fail(t.name, "declared twice");
-    uint64_t bytes = dtype_size(t.dtype);
-    for (int64_t d : t.shape) {
+    for (int64_t d : t.shape)
       if (d < 0) fail(t.name, "shape " + shape_string(t.shape) + " has a negative dimension");
-      if (__builtin_mul_overflow(bytes, uint64_t(d), &bytes)) fail(t.name, "shape " + shape_string(t.shape) + " is too large");
-    }
+    bool overflow = false;
+    const uint64_t bytes = tensor_bytes(t, &overflow);
+    if (overflow) fail(t.name, "shape " + shape_string(t.shape) + " is too large");
     sizes_.push_back(bytes);
     data_bytes_ += bytes;
   }

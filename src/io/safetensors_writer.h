@@ -56,6 +56,10 @@ class SafetensorsWriter {
   uint64_t current_done_ = 0;  // bytes of it written so far
 };
 
+// The JSON header the writer puts before the data (tensors packed in declaration order, padded to
+// 8 bytes): also what SafetensorsFile::header_only reads back.
+std::string safetensors_header(const std::vector<TensorDecl>& tensors, const Metadata& metadata = {});
+
 // A whole small file in one call (tests, outputs): each tensor's bytes complete.
 struct TensorBytes {
   std::string name;

@@ -7,7 +7,8 @@ add_library(vge_model_io STATIC
   config.cpp
   config_json.cpp
   checkpoint_spec.cpp
-  checkpoint_validate.cpp)
+  checkpoint_validate.cpp
+  shapes_only_checkpoint.cpp)
 target_include_directories(vge_model_io PUBLIC ${PROJECT_SOURCE_DIR}/src ${PROJECT_SOURCE_DIR}/include)
 target_link_libraries(vge_model_io PUBLIC vge_io vge_quant PRIVATE nlohmann_json::nlohmann_json)  # vge_quant: quantised checkpoints
 

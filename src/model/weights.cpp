@@ -14,6 +14,7 @@ Weights::Weights(Context& ctx, std::shared_ptr<const io::SafetensorsFile> file) 
     fp32_bytes += uint64_t(info.numel()) * (info.element_size == 1 ? 1 : 4);
   }
   streaming_ = fp32_bytes > ctx_.allocator().stats().budget / 2;
+  placeholders_ = !file_->has_data();  // shapes only: allocate, never read
 }
 
 Shape Weights::shape(const std::string& name) const {

@@ -62,7 +62,8 @@ class Weights {
   // Placeholders (for a memory-only dry run, model/residency.h): device tensors are
   // allocated exactly as by a real upload, but the checkpoint's bytes are not read (zeros
   // are uploaded). host() still reads the file (small tensors prepared on the host).
-  void set_placeholders(bool on) { placeholders_ = on; }
+  // A checkpoint without data (io::SafetensorsFile::header_only) is always in this mode.
+  void set_placeholders(bool on) { placeholders_ = on || !file_->has_data(); }
   // Device bytes of every distinct tensor uploaded so far (what holding them all resident
   // takes), and the most held at once (streamed: the largest module).
   uint64_t loaded_bytes() const { return loaded_bytes_; }

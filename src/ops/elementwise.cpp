@@ -42,6 +42,14 @@ void run(Recorder& rec, Elementwise op, const TensorView& a, const TensorView* b
                                 {local, static_cast<uint32_t>(op)}});
   const int64_t total = a.numel();
   if (total == 0) return;  // nothing to bind: Vulkan ranges must be non-empty
+  // A broadcast operand larger than one binding (a full-resolution pos embed of the DPT head,
+  // one 518² frame of 128 channels): one same-size pass per repetition, each split with a.
+  if (b && b_len < total && b_len > binding_limit_elements(ctx, DType::F32, VK_FORMAT_UNDEFINED) / 2) {
+    const int64_t reps = total / b_len;
+    const TensorView a2 = a.reshaped({reps, b_len}), y2 = y.reshaped({reps, b_len}), b1 = b->reshaped({b_len});
+    for (int64_t r = 0; r < reps; ++r) run(rec, op, a2.rows(r, 1).reshaped({b_len}), &b1, alpha, y2.rows(r, 1).reshaped({b_len}));
+    return;
+  }
   // Chunks are whole multiples of b's length, so the broadcast index restarts at 0 in each;
   // a b as large as a (no broadcast) is split with it.
   const bool b_whole = b && b_len == total;

@@ -314,7 +314,13 @@ void linear(Recorder& rec, const TensorView& x, const GemmWeight& w, const Tenso
   // kernels index each chunk from 0 (they take no offset).
   const uint64_t xsize = dtype_size(x.dtype), ysize = dtype_size(y.dtype);
   const int64_t align_rows = 256 / (4 * int64_t(std::min(xsize, ysize)));
-  const int64_t max_rows = int64_t(std::min(caps.max_workgroup_count[0], caps.max_workgroup_count[1])) * rows_per_group;
+  // X chunks also stay within maxStorageBufferRange although X is a texel view (whose limit is
+  // maxTexelBufferElements): fewer rows per chunk cost nothing measurable and keep every X view
+  // inside the range all drivers handle.
+  const int64_t max_rows = std::min<int64_t>(
+      int64_t(std::min(caps.max_workgroup_count[0], caps.max_workgroup_count[1])) * rows_per_group,
+      int64_t(caps.max_storage_buffer_range / xsize) / K);
+  require(max_rows >= 1, "linear", "one row of x is larger than a binding");
   uint32_t flags = (bias ? kGemmBias : 0u) | (w.has_mean ? kGemmMean : 0u) | (epi.residual ? kGemmResidual : 0u) |
                    (epi.gamma ? kGemmGamma : 0u);
   const TensorView x2 = x.reshaped({M, K}), y2 = y.reshaped({M, N});

@@ -47,7 +47,8 @@ struct TokenSource {
 void assemble_tokens(Recorder& rec, const TensorView& special, const TokenSource& src, const TensorView* pos,
                      int64_t pos_first, const TensorView& out);
 
-// dst[dst_first + r*dst_stride + c] = src[src_first + r*src_stride + c] for r < rows, c < cols (floats).
+// dst[dst_first + r*dst_stride + c] = src[src_first + r*src_stride + c] for r < rows, c < cols (elements):
+// F32 -> F32, or F32 <-> F16 (rounded to nearest even, widened exactly; needs 16-bit storage).
 void copy_rows(Recorder& rec, const TensorView& src, int64_t src_first, int64_t src_stride, const TensorView& dst,
                int64_t dst_first, int64_t dst_stride, int64_t rows, int64_t cols);
 

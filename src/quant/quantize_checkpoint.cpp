@@ -31,6 +31,38 @@ bool quantizes(const std::string& name, const Shape& shape, const QuantizeOption
   return ends_with(name, ".weight") && (shape.size() == 2 || shape.size() == 4) && numel(shape) >= o.min_params;
 }
 
+std::vector<io::TensorDecl> quantized_declarations(const std::vector<io::TensorDecl>& source, const QuantizeOptions& o,
+                                                   io::Metadata& meta, QuantizeReport* report) {
+  meta[kFormatKey] = kFormatValue;
+  meta[kSchemeKey] = scheme_name(o.scheme);
+  if (o.scheme == Scheme::Int4) meta[kGroupKey] = std::to_string(o.group);
+  QuantizeReport rep;
+  std::vector<io::TensorDecl> decls;
+  for (const auto& t : source) {
+    rep.total_params += numel(t.shape);
+    if (!quantizes(t.name, t.shape, o)) {
+      decls.push_back(t);
+      continue;
+    }
+    const GemmLayout layout = layout_for(t.name, t.shape);
+    const Shape g = gemm_shape(t.shape, layout);
+    meta[layout_key(t.name)] = std::string(layout_name(layout)) + " " + shape_dims(t.shape);
+    if (o.scheme == Scheme::Int8) {
+      decls.push_back({q8_name(t.name), DType::I8, g});
+      decls.push_back({scale_name(t.name), DType::F32, {g[0]}});
+      if (o.int8_mean) decls.push_back({mean_name(t.name), DType::F32, {g[0]}});
+    } else {
+      decls.push_back({q4_name(t.name), DType::U8, {g[0], (g[1] + 1) / 2}});
+      decls.push_back({q4_groups_name(t.name), DType::I32, {g[0], (g[1] + o.group - 1) / o.group}});
+    }
+    rep.quantized_params += numel(t.shape);
+    ++rep.quantized_tensors;
+  }
+  rep.tensors = source.size();
+  if (report) *report = rep;
+  return decls;
+}
+
 QuantizeReport quantize_checkpoint(const std::filesystem::path& in, const std::filesystem::path& out,
                                    const QuantizeOptions& o) {
   const auto t0 = std::chrono::steady_clock::now();
@@ -40,35 +72,18 @@ QuantizeReport quantize_checkpoint(const std::filesystem::path& in, const std::f
   if (is_quantized_file(src)) throw Error(in.string() + ": already a quantised file");
 
   // Declarations first (the writer puts the whole header up front); shapes follow from the source.
-  std::vector<io::TensorDecl> decls;
-  io::Metadata meta{{kFormatKey, kFormatValue}, {kSchemeKey, scheme_name(o.scheme)}, {kSourceKey, in.filename().string()}};
-  if (o.scheme == Scheme::Int4) meta[kGroupKey] = std::to_string(o.group);
-  QuantizeReport rep;
+  std::vector<io::TensorDecl> source;
   for (const auto& name : src.names()) {
     const auto& info = src.info(name);
-    rep.total_params += info.numel();
-    rep.source_bytes += info.bytes();
-    if (!quantizes(name, info.shape, o)) {
-      if (!info.dtype) throw Error(in.string() + ": " + name + ": unsupported dtype " + info.dtype_name);
-      decls.push_back({name, *info.dtype, info.shape});
-      continue;
-    }
-    const GemmLayout layout = layout_for(name, info.shape);
-    const Shape g = gemm_shape(info.shape, layout);
-    meta[layout_key(name)] = std::string(layout_name(layout)) + " " + shape_dims(info.shape);
-    if (o.scheme == Scheme::Int8) {
-      decls.push_back({q8_name(name), DType::I8, g});
-      decls.push_back({scale_name(name), DType::F32, {g[0]}});
-      if (o.int8_mean) decls.push_back({mean_name(name), DType::F32, {g[0]}});
-    } else {
-      decls.push_back({q4_name(name), DType::U8, {g[0], (g[1] + 1) / 2}});
-      decls.push_back({q4_groups_name(name), DType::I32, {g[0], (g[1] + o.group - 1) / o.group}});
-    }
-    rep.quantized_params += info.numel();
-    ++rep.quantized_tensors;
+    // A weight that is quantised may be stored in any float type read_f32 reads (F64 too).
+    if (!info.dtype && !quantizes(name, info.shape, o))
+      throw Error(in.string() + ": " + name + ": unsupported dtype " + info.dtype_name);
+    source.push_back({name, info.dtype.value_or(DType::F32), info.shape});
   }
-  rep.tensors = src.size();
-
+  io::Metadata meta{{kSourceKey, in.filename().string()}};
+  QuantizeReport rep;
+  const std::vector<io::TensorDecl> decls = quantized_declarations(source, o, meta, &rep);
+  for (const auto& name : src.names()) rep.source_bytes += src.info(name).bytes();
   io::SafetensorsWriter w(out, decls, meta);
   size_t done = 0;
   std::vector<float> values;

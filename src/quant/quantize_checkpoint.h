@@ -12,7 +12,9 @@
 #include <filesystem>
 #include <functional>
 #include <string>
+#include <vector>
 
+#include "io/safetensors_writer.h"
 #include "quant/quantized_file.h"
 
 namespace vge::quant {
@@ -38,6 +40,13 @@ struct QuantizeReport {
 
 QuantizeReport quantize_checkpoint(const std::filesystem::path& in, const std::filesystem::path& out,
                                    const QuantizeOptions& options);
+
+// The output file's tensors (in order) for a source checkpoint's tensors, and its metadata
+// (format, scheme, group, the layout of each quantised weight) added to `meta`: what
+// quantize_checkpoint writes, also used to describe a quantised VGGT without a file
+// (model/shapes_only_checkpoint.h). Fills the parameter counts of `report` when given.
+std::vector<io::TensorDecl> quantized_declarations(const std::vector<io::TensorDecl>& source, const QuantizeOptions& options,
+                                                   io::Metadata& meta, QuantizeReport* report = nullptr);
 
 // Whether the scheme quantises this tensor (the rule above).
 bool quantizes(const std::string& name, const Shape& shape, const QuantizeOptions& options);

@@ -225,3 +225,36 @@ TEST(LargeBindings, BroadcastAddWhosePeriodIsNotAligned) {
 
 }  // namespace
 }  // namespace vge::test
+
+namespace vge::test {
+namespace {
+
+TEST(LargeBindings, CopyRowsToFp16AndBack) {
+  // The aggregator's kept layer outputs in fp16: tokens [rows, C] fp32 → out [rows, 2C] fp16 at
+  // column C (past one binding in fp16 bytes), then back to fp32 rows as the DPT head reads them.
+  Context& ctx = context();
+  SKIP_ON_HUGE_BINDINGS(ctx);
+  if (!ctx.caps().storage_16bit) GTEST_SKIP() << "device without 16-bit storage";
+  const int64_t C = 1024, rows = binding_floats(ctx) * 2 / (2 * C) + 17;
+  const uint32_t seed = test_seed();
+  auto src = random_floats(size_t(rows * C), seed, -70000.f, 70000.f);  // some beyond fp16's range: inf
+  src[5] = 1e-6f;                                                        // a subnormal in fp16
+  Tensor s = Tensor::from_host(ctx, {rows, C}, src.data(), "src");
+  Tensor half(ctx, {rows, 2 * C}, DType::F16, "half"), back(ctx, {rows, C}, DType::F32, "back");
+  Recorder rec(ctx);
+  ops::copy_rows(rec, s, 0, C, half, C, 2 * C, rows, C);
+  ops::copy_rows(rec, half, C, 2 * C, back, 0, C, rows, C);
+  rec.run();
+  std::vector<float> want(src.size());
+  for (size_t i = 0; i < src.size(); ++i) want[i] = f16_to_f32(f32_to_f16(src[i]));
+  const auto got = back.to_host(ctx);
+  size_t mismatches = 0;
+  for (size_t i = 0; i < got.size(); ++i)
+    if (!(got[i] == want[i] || (std::isinf(got[i]) && got[i] == want[i]))) ++mismatches;
+  EXPECT_EQ(mismatches, 0u) << "of " << got.size() << " values (first: " << got[0] << " vs " << want[0] << ")";
+  Recorder rec2(ctx);
+  EXPECT_THROW(ops::copy_rows(rec2, half, 0, C, half, C, 2 * C, 1, C), Error);  // F16 -> F16 is not a variant
+}
+
+}  // namespace
+}  // namespace vge::test
