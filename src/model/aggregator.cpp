@@ -23,7 +23,7 @@ Block Aggregator::block(const char* kind, int64_t i) const {
 }
 
 AggregatorOutput Aggregator::forward(Recorder& rec, const TensorView& images, const std::set<int64_t>& keep,
-                                     Capture* capture, const Progress& progress) {
+                                     Capture* capture, const Progress& progress, DType layer_dtype) {
   Context& ctx = rec.ctx();
   const int64_t S = images.shape.at(0), H = images.shape.at(2), W = images.shape.at(3), ps = cfg_.patch_size;
   const int64_t C = cfg_.embed_dim, R = cfg_.num_register_tokens, start = cfg_.patch_start_idx();
@@ -71,10 +71,10 @@ AggregatorOutput Aggregator::forward(Recorder& rec, const TensorView& images, co
   out.tokens_per_frame = P;
   out.grid_h = gh;
   out.grid_w = gw;
-  BlockWorkspace ws(ctx, S * P, C, int64_t(double(C) * cfg_.mlp_ratio));
+  BlockWorkspace ws(ctx, S * P, C, int64_t(double(C) * cfg_.mlp_ratio), P);  // frame attention: P tokens per entry
   for (int64_t i = 0; i < cfg_.depth; ++i) {
     const bool kept = keep.count(i) != 0;
-    Tensor entry = kept ? Tensor(ctx, {S, P, 2 * C}, DType::F32, "aggregator.output." + std::to_string(i)) : Tensor();
+    Tensor entry = kept ? Tensor(ctx, {S, P, 2 * C}, layer_dtype, "aggregator.output." + std::to_string(i)) : Tensor();
     const Block frame = block("frame_blocks", i), global = block("global_blocks", i);
     frame.forward(rec, tokens.view(), ws, use_rope ? &rope : nullptr);  // batches = frames
     if (kept) ops::copy_rows(rec, tokens, 0, C, entry, 0, 2 * C, S * P, C);

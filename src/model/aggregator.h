@@ -19,7 +19,7 @@
 namespace vge::model {
 
 struct AggregatorOutput {
-  std::map<int64_t, Tensor> layers;  // output list entries kept: index → [S, P, 2C]
+  std::map<int64_t, Tensor> layers;  // output list entries kept: index → [S, P, 2C], F32 or F16 (see forward)
   int64_t patch_start_idx = 0;
   int64_t tokens_per_frame = 0, grid_h = 0, grid_w = 0;
 };
@@ -32,9 +32,11 @@ class Aggregator {
   Aggregator(Weights& w, const VggtConfig& cfg);
 
   // images [S, 3, H, W] in [0, 1] (batch 1). Keeps only the list entries in `keep`
-  // (the heads' intermediate layers and the last one), so memory stays lean.
+  // (the heads' intermediate layers and the last one), so memory stays lean, stored as
+  // `layer_dtype` (F16: rounded once when stored; the heads read them back as fp32).
   AggregatorOutput forward(Recorder& rec, const TensorView& images, const std::set<int64_t>& keep,
-                           Capture* capture = nullptr, const Progress& progress = {});
+                           Capture* capture = nullptr, const Progress& progress = {},
+                           DType layer_dtype = DType::F32);
 
   int64_t depth() const { return cfg_.depth; }
 

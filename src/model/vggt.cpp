@@ -1,11 +1,23 @@
 #include "model/vggt.h"
 
+#include <cstdlib>
+
 #include <chrono>
 #include <cmath>
 
 #include "runtime/vk_check.h"
 
 namespace vge::model {
+
+DType layer_storage(Context& ctx, int64_t S, int64_t tokens_per_frame, int64_t C, size_t kept_layers) {
+  const char* env = std::getenv("VGGT_EDGE_LAYER_STORAGE");
+  const std::string forced = env ? env : "";
+  if (forced == "fp32") return DType::F32;
+  if (!ctx.caps().storage_16bit) return DType::F32;
+  if (forced == "fp16") return DType::F16;
+  const double fp32_bytes = double(kept_layers) * double(S) * double(tokens_per_frame) * double(2 * C) * 4.0;
+  return fp32_bytes > double(ctx.allocator().stats().budget) / 4 ? DType::F16 : DType::F32;
+}
 
 Vggt::Vggt(Weights& w, const VggtConfig& cfg, const HeadSet& heads) : w_(w), cfg_(cfg), heads_(heads) {}
 
@@ -63,7 +75,10 @@ VggtOutputs Vggt::forward(Recorder& rec, const TensorView& images, Capture* capt
     if (stage == "patch_embed" && done == total) lap("patch_embed");
     if (progress) progress(stage, done, total);
   };
-  AggregatorOutput agg = Aggregator(w_, cfg_).forward(rec, images, keep, capture, timed);
+  const auto& a = cfg_.aggregator;
+  const int64_t P = a.patch_start_idx() + (out.H / a.patch_size) * (out.W / a.patch_size);
+  out.layer_storage = capture ? DType::F32 : layer_storage(rec.ctx(), out.S, P, a.embed_dim, keep.size());
+  AggregatorOutput agg = Aggregator(w_, cfg_).forward(rec, images, keep, capture, timed, out.layer_storage);
   w_.done_with("aggregator.");
   lap("aggregator");
   // After each head: release its weights (when streaming), time it, report progress.

@@ -35,7 +35,16 @@ struct VggtOutputs {
   std::vector<float> track;                       // the last of track_list
   std::vector<float> vis, conf;                   // track visibility / confidence (sigmoid): [S, N]
   std::vector<std::pair<std::string, double>> stage_seconds;  // wall time per module, in order
+  DType layer_storage = DType::F32;  // how the aggregator's kept layer outputs were stored (layer_storage())
 };
+
+// The aggregator's kept layer outputs (4 × [S, P, 2C] for VGGT-1B's heads) are the largest tensors
+// that live through the whole run: 1.09 GB at S = 32, 518×392, in fp32. They are stored in fp16
+// (one rounding, ~5e-4 relative, before the heads read them) when in fp32 they would take more than
+// a quarter of the device's memory budget and the device has 16-bit storage; otherwise fp32, as the
+// official model. VGGT_EDGE_LAYER_STORAGE=fp32|fp16 overrides (fp32 where fp16 is not possible
+// fails with a clear out-of-memory error instead).
+DType layer_storage(Context& ctx, int64_t S, int64_t tokens_per_frame, int64_t C, size_t kept_layers);
 
 class Vggt {
  public:
@@ -43,6 +52,7 @@ class Vggt {
 
   // images [S, 3, H, W] in [0, 1] (batch 1). With the track head on, query_points is
   // required (throws when missing or not [N, 2]); without it, it is ignored.
+  // A capture (every intermediate, fixture tests) keeps fp32 layers.
   VggtOutputs forward(Recorder& rec, const TensorView& images, Capture* capture = nullptr,
                       const Progress& progress = {}, const QueryPoints* query_points = nullptr);
 

@@ -1,5 +1,7 @@
 #include "model/layers/block.h"
 
+#include <cmath>
+
 #include "ops/attention.h"
 #include "ops/elementwise.h"
 #include "ops/norm.h"
@@ -49,13 +51,13 @@ Mlp Mlp::load(Weights& w, const std::string& prefix, bool bias) {
   return Mlp{Linear::load(w, prefix + ".fc1", bias), Linear::load(w, prefix + ".fc2", bias)};
 }
 
-BlockWorkspace::BlockWorkspace(Context& ctx, int64_t r, int64_t C, int64_t hidden_dim)
-    : normed(ctx, {r, C}, DType::F32, "block.normed"),
-      qkv(ctx, {r, 3 * C}, DType::F32, "block.qkv"),
-      attn(ctx, {r, C}, DType::F32, "block.attn"),
-      proj(ctx, {r, C}, DType::F32, "block.proj"),
-      hidden(ctx, {r, hidden_dim}, DType::F32, "block.mlp_hidden"),
-      rows(r) {}
+BlockWorkspace::BlockWorkspace(Context& ctx, int64_t r, int64_t C, int64_t hidden_dim, int64_t min_chunk_rows)
+    : rows(r), chunk_rows(std::min(r, std::max<int64_t>(8192, min_chunk_rows))) {
+  qkv = Tensor(ctx, {r, 3 * C}, DType::F32, "block.qkv");
+  normed = Tensor(ctx, {chunk_rows, C}, DType::F32, "block.normed");
+  attn = Tensor(ctx, {chunk_rows, C}, DType::F32, "block.attn");
+  hidden = Tensor(ctx, {chunk_rows, hidden_dim}, DType::F32, "block.mlp_hidden");
+}
 
 Block Block::load(Weights& w, const std::string& p, int64_t dim, int64_t heads, float eps, bool qk_norm,
                   bool layer_scale) {
@@ -92,29 +94,52 @@ Block Block::load(Weights& w, const std::string& p, int64_t dim, int64_t heads, 
 
 void Block::forward(Recorder& rec, const TensorView& x, BlockWorkspace& ws, const RopeContext* rope) const {
   if (x.shape.size() != 3 || x.shape[2] != dim) throw Error("Block: x must be [B, N, " + std::to_string(dim) + "]");
-  const int64_t B = x.shape[0], N = x.shape[1], M = B * N;
+  const int64_t B = x.shape[0], N = x.shape[1], M = B * N, C = dim, d = dim / heads;
   if (M > ws.rows) throw Error("Block: workspace too small");
-  const TensorView normed = ws.normed.view().rows(0, M), qkv_v = ws.qkv.view().rows(0, M),
-                   att = ws.attn.view().rows(0, M),
-                   hid = ws.hidden.view().rows(0, M).reshaped({M, mlp.fc1.out});
-  const TensorView x2 = x.reshaped({M, dim});
+  // Chunks of whole batch entries (frame attention: a frame's queries attend to its own keys), or
+  // of query rows when there is one entry (global attention: every chunk reads all keys).
+  if (B > 1 && N > ws.chunk_rows)
+    throw Error("Block: the workspace chunk (" + std::to_string(ws.chunk_rows) + " tokens) is shorter than one batch entry (" +
+                std::to_string(N) + ")");
+  const int64_t chunk = B > 1 ? ws.chunk_rows / N * N : ws.chunk_rows;
+  const TensorView x2 = x.reshaped({M, C}), qkv_v = ws.qkv.view().rows(0, M);
 
-  // x = x + ls1(attn(norm1(x)))
-  norm1.forward(rec, x2, normed);
-  qkv.forward(rec, normed, qkv_v);
+  // q, k, v = qkv(norm1(x)) for every token, then qk-norm and RoPE in place.
+  for (int64_t m0 = 0; m0 < M; m0 += chunk) {
+    const int64_t n = std::min(chunk, M - m0);
+    const TensorView normed = ws.normed.view().rows(0, n);
+    norm1.forward(rec, x2.rows(m0, n), normed);
+    qkv.forward(rec, normed, qkv_v.rows(m0, n));
+  }
   if (q_norm_params || rope) {
     const TensorView qn = q_norm_params ? q_norm_params->view() : TensorView{}, kn = k_norm_params ? k_norm_params->view() : TensorView{};
     const TensorView table = rope ? rope->table->view() : TensorView{};
     ops::qk_norm_rope(rec, qkv_v, heads, q_norm_params ? &qn : nullptr, k_norm_params ? &kn : nullptr, qk_eps,
                       rope ? &table : nullptr, rope ? rope->max_pos : 0, rope ? rope->grid : ops::TokenGrid{});
   }
-  ops::attention_qkv(rec, qkv_v.reshaped({B, N, 3 * dim}), heads, att.reshaped({B, N, dim}));
-  proj.forward_residual(rec, att, x2, ls1);  // x2 += ls1 ⊙ proj(att), one fused GEMM epilogue
-
-  // x = x + ls2(mlp(norm2(x)))
-  norm2.forward(rec, x2, normed);
-  mlp.fc1.forward(rec, normed, hid, ops::Activation::Gelu);
-  mlp.fc2.forward_residual(rec, hid, x2, ls2);  // x2 += ls2 ⊙ fc2(hid)
+  // Per chunk of queries: x += ls1(proj(attn)), then x += ls2(mlp(norm2(x))) — both row-wise, and
+  // the residual updates x, never the keys and values the next chunk reads.
+  const float scale = 1.0f / std::sqrt(float(d));
+  for (int64_t m0 = 0; m0 < M; m0 += chunk) {
+    const int64_t n = std::min(chunk, M - m0);
+    const TensorView att = ws.attn.view().rows(0, n), normed = ws.normed.view().rows(0, n),
+                     hid = ws.hidden.view().rows(0, n).reshaped({n, mlp.fc1.out}), xs = x2.rows(m0, n);
+    const int64_t row0 = m0 * 3 * C;  // float index of the chunk's first token in qkv
+    ops::AttentionShape s;
+    if (B > 1) {  // whole entries m0 / N ... : queries and keys of the same entries
+      s = {n / N, N, N, heads, d};
+      ops::attention(rec, s, {ws.qkv, row0, 3 * C, N * 3 * C}, {ws.qkv, row0 + C, 3 * C, N * 3 * C},
+                     {ws.qkv, row0 + 2 * C, 3 * C, N * 3 * C}, {ws.attn, 0, C, N * C}, scale);
+    } else {  // query rows m0 .. m0 + n of the one entry, against all its keys
+      s = {1, n, N, heads, d};
+      ops::attention(rec, s, {ws.qkv, row0, 3 * C, 0}, {ws.qkv, C, 3 * C, 0}, {ws.qkv, 2 * C, 3 * C, 0},
+                     {ws.attn, 0, C, 0}, scale);
+    }
+    proj.forward_residual(rec, att, xs, ls1);  // x += ls1 ⊙ proj(att), one fused GEMM epilogue
+    norm2.forward(rec, xs, normed);
+    mlp.fc1.forward(rec, normed, hid, ops::Activation::Gelu);
+    mlp.fc2.forward_residual(rec, hid, xs, ls2);  // x += ls2 ⊙ fc2(hid)
+  }
 }
 
 }  // namespace vge::model

@@ -47,11 +47,17 @@ struct RopeContext {
   ops::TokenGrid grid;
 };
 
-// Scratch tensors a Block needs for `tokens` rows of width C (reused across blocks).
+// Scratch tensors a Block needs for `rows` tokens of width C (reused across blocks). Only the
+// fused QKV spans every token (attention reads all keys); the rest of the block is row-wise
+// (norms, projections, the MLP), so it runs in chunks of `chunk_rows` tokens through small
+// buffers: at S = 32, 518×392 (33312 tokens) the MLP hidden state alone would be 545 MB.
+// Chunking does not change a value: every output row is computed exactly as unchunked.
 struct BlockWorkspace {
-  Tensor normed, qkv, attn, proj, hidden;
-  int64_t rows = 0;
-  BlockWorkspace(Context& ctx, int64_t rows, int64_t C, int64_t hidden_dim);
+  Tensor qkv, normed, attn, hidden;
+  int64_t rows = 0, chunk_rows = 0;
+  // min_chunk_rows: the longest batch entry a frame-attention call holds (its tokens go in one
+  // chunk); chunks default to 8192 tokens (hidden state ≤ 128 MiB at VGGT-1B's width).
+  BlockWorkspace(Context& ctx, int64_t rows, int64_t C, int64_t hidden_dim, int64_t min_chunk_rows = 1);
 };
 
 // vggt/layers/block.py Block (and DINOv2's NestedTensorBlock: the same math).

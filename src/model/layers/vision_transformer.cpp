@@ -64,7 +64,7 @@ Tensor DinoVisionTransformer::forward(Recorder& rec, const TensorView& images, C
   col = Tensor();
   patches = Tensor();
 
-  BlockWorkspace ws(ctx, F * T, C, int64_t(double(C) * cfg_.mlp_ratio));
+  BlockWorkspace ws(ctx, F * T, C, int64_t(double(C) * cfg_.mlp_ratio), T);  // attention within each frame
   const bool ls = cfg_.init_values.has_value() && *cfg_.init_values != 0.0;
   for (int64_t i = 0; i < cfg_.depth; ++i) {
     const std::string p = prefix_ + ".blocks." + std::to_string(i);
