@@ -45,6 +45,7 @@ struct ModelRun {
   nlohmann::json json;
   model::ResidencyDecision residency;
   std::vector<std::pair<std::string, double>> stages;
+  DType layer_storage = DType::F32;
   double seconds = 0;
   uint64_t peak = 0, peak_reserved = 0;
   bool streamed = false;
@@ -91,12 +92,13 @@ ModelRun run_model(Context& ctx, const ModelArgs& a, const model::VggtConfig& cf
   r.peak = mem.peak_in_use;
   r.peak_reserved = mem.peak_reserved;
   r.streamed = weights.streaming();
+  r.layer_storage = out.layer_storage;
   nlohmann::json stages = nlohmann::json::object();
   for (auto& [name, sec] : out.stage_seconds) stages[name] = sec;
   r.json = {{"op", "model"}, {"config", cfg.name}, {"weights", a.weights.empty() ? file->path().string() : a.weights},
             {"frames", frames}, {"width", W}, {"height", H}, {"heads", heads.to_string()}, {"device", ctx.caps().name},
             {"weights_streamed", r.streamed}, {"residency", model::residency_json(a.residency, residency)},
-            {"memory_only", a.memory_only}, {"seconds", total}, {"stages", stages}, {"peak_device_bytes", r.peak},
+            {"layer_storage", dtype_name(out.layer_storage)}, {"memory_only", a.memory_only}, {"seconds", total}, {"stages", stages}, {"peak_device_bytes", r.peak},
             {"peak_device_reserved_bytes", r.peak_reserved}};
   return r;
 }
@@ -115,9 +117,10 @@ void sweep_frames(const ModelArgs& a, const model::VggtConfig& cfg, const model:
   eval::StrategyCurve curve{"peak device memory", {}, {}, {}};
   if (!a.json)
     std::printf("model %s, %s weights, %lldx%lld, heads %s, on %s — memory only (nothing executed)\n"
-                "  %6s  %14s  %14s  %s\n",
+                "  %6s  %14s  %14s  %-9s %s\n",
                 cfg.name.c_str(), a.weights.empty() ? a.scheme.c_str() : a.weights.c_str(), (long long)W, (long long)H,
-                heads.to_string().c_str(), ctx.caps().name.c_str(), "S", "peak in use", "peak reserved", "weights");
+                heads.to_string().c_str(), ctx.caps().name.c_str(), "S", "peak in use", "peak reserved", "weights",
+                "layers kept as");
   for (int64_t S : a.sweep_frames) {
     std::string error;
     ModelRun r;
@@ -135,8 +138,8 @@ void sweep_frames(const ModelArgs& a, const model::VggtConfig& cfg, const model:
     curve.frames.push_back(double(S));
     curve.mean.push_back(double(r.peak) / double(1ull << 30));
     if (!a.json)
-      std::printf("  %6lld  %14s  %14s  %s\n", (long long)S, format_bytes(r.peak).c_str(),
-                  format_bytes(r.peak_reserved).c_str(), r.streamed ? "streamed" : "resident");
+      std::printf("  %6lld  %14s  %14s  %-9s %s\n", (long long)S, format_bytes(r.peak).c_str(),
+                  format_bytes(r.peak_reserved).c_str(), r.streamed ? "streamed" : "resident", dtype_name(r.layer_storage));
   }
   if (!a.plot.empty() && !curve.frames.empty())
     eval::plot_metric_vs_frames(a.plot, {curve},
@@ -171,6 +174,7 @@ void bench_model(const ModelArgs& a) {
               a.memory_only ? " — memory only: nothing executed, the times are not the model's" : "");
   if (a.weights.empty()) std::printf("  weights: %s\n", file->path().c_str());
   std::printf("  weights %s\n", r.residency.reason.c_str());
+  std::printf("  aggregator layers kept for the heads in %s\n", dtype_name(r.layer_storage));
   for (auto& [name, sec] : r.stages) std::printf("  %-12s %8.2f s\n", name.c_str(), sec);
   std::printf("  %-12s %8.2f s\n", "total", r.seconds);
   std::printf("  peak device memory %s (reserved %s), peak host RSS %.2f GiB\n", format_bytes(r.peak).c_str(),

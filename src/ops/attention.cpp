@@ -2,9 +2,11 @@
 
 #include <cmath>
 #include <cstdlib>
+#include <tuple>
 
 #include "ops/common.h"
 #include "ops/row_chunks.h"
+#include "ops/tokens.h"
 
 namespace vge::ops {
 
@@ -43,11 +45,56 @@ void check_rows(const HeadRows& r, const AttentionShape& s, int64_t tokens, cons
 }
 }  // namespace
 
+void attention(Recorder& rec, const AttentionShape& s, const HeadRows& q, const HeadRows& k, const HeadRows& v,
+               const HeadRows& o, float scale);
+
+namespace {
+
+// head_dim not a multiple of 4 (the kernel reads heads as vec4 texels): q, k and v are copied into
+// zero-padded heads of the next multiple of 4 and the padded output's first head_dim columns are
+// copied back. Zero columns add nothing to q·k, and the padded V columns only reach the padded
+// output columns, which are dropped; the scale stays the caller's (1/sqrt(head_dim)).
+void attention_padded(Recorder& rec, const AttentionShape& s, const HeadRows& q, const HeadRows& k,
+                      const HeadRows& v, const HeadRows& o, float scale) {
+  Context& ctx = rec.ctx();
+  const int64_t d = s.head_dim, dp = (d + 3) / 4 * 4;
+  auto padded = [&](const HeadRows& src, int64_t tokens, const char* name) {
+    const std::vector<float> zeros(size_t(s.batches * tokens * s.heads * dp), 0.f);
+    Tensor t = Tensor::from_host(ctx, {s.batches * tokens, s.heads * dp}, zeros.data(), std::string("attention.padded_") + name);
+    for (int64_t b = 0; b < s.batches; ++b)
+      for (int64_t h = 0; h < s.heads; ++h)
+        copy_rows(rec, src.data, src.base + b * src.bstride + h * d, src.tstride, t, (b * tokens * s.heads + h) * dp,
+                  s.heads * dp, tokens, d);
+    return t;
+  };
+  Tensor qp = padded(q, s.nq, "q"), kp = padded(k, s.nk, "k"), vp = padded(v, s.nk, "v");
+  Tensor op(ctx, {s.batches * s.nq, s.heads * dp}, DType::F32, "attention.padded_o");
+  const int64_t ts = s.heads * dp;
+  AttentionShape sp = s;
+  sp.head_dim = dp;
+  attention(rec, sp, {qp, 0, ts, s.nq * ts}, {kp, 0, ts, s.nk * ts}, {vp, 0, ts, s.nk * ts}, {op, 0, ts, s.nq * ts}, scale);
+  for (int64_t b = 0; b < s.batches; ++b)
+    for (int64_t h = 0; h < s.heads; ++h)
+      copy_rows(rec, op, (b * s.nq * s.heads + h) * dp, ts, o.data, o.base + b * o.bstride + h * d, o.tstride, s.nq, d);
+  rec.hold(std::move(qp));
+  rec.hold(std::move(kp));
+  rec.hold(std::move(vp));
+  rec.hold(std::move(op));
+}
+
+}  // namespace
+
 void attention(Recorder& rec, const AttentionShape& s, const HeadRows& q, const HeadRows& k,
                const HeadRows& v, const HeadRows& o, float scale) {
-  require(s.head_dim > 0 && s.head_dim % 4 == 0 && s.head_dim <= 256, "attention",
-          "head_dim must be a multiple of 4 up to 256, got " + std::to_string(s.head_dim));
+  require(s.head_dim > 0 && s.head_dim <= 256, "attention",
+          "head_dim must be in [1, 256] (the kernel holds a query row in registers), got " + std::to_string(s.head_dim));
   if (s.batches == 0 || s.nq == 0 || s.heads == 0) return;
+  if (s.head_dim % 4 != 0) {
+    require(s.nk > 0, "attention", "no keys");
+    for (const auto& [r, n, name] : {std::tuple{&q, s.nq, "q"}, {&k, s.nk, "k"}, {&v, s.nk, "v"}, {&o, s.nq, "o"}})
+      check_rows(*r, s, n, name, false);
+    return attention_padded(rec, s, q, k, v, o, scale);
+  }
   require(s.nk > 0, "attention", "no keys");
   check_rows(q, s, s.nq, "q", true);
   check_rows(k, s, s.nk, "k", true);

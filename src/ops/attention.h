@@ -30,6 +30,7 @@ struct AttentionShape {
   int64_t batches = 1, nq = 0, nk = 0, heads = 1, head_dim = 64;
 };
 
+// Any head_dim in [1, 256]: heads that are not a multiple of 4 floats are zero-padded inside the op.
 void attention(Recorder& rec, const AttentionShape& shape, const HeadRows& q, const HeadRows& k,
                const HeadRows& v, const HeadRows& o, float scale);
 

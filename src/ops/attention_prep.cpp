@@ -30,7 +30,9 @@ void qk_norm_rope(Recorder& rec, const TensorView& qkv, int64_t heads, const Ten
   require(!qkv.shape.empty() && qkv.shape.back() % (3 * heads) == 0, "qk_norm_rope",
           "qkv " + shape_string(qkv.shape) + " is not [.., 3*heads*d]");
   const int64_t d = qkv.shape.back() / (3 * heads), tokens = leading_rows(qkv);
-  require(d <= 256 && d % 4 == 0, "qk_norm_rope", "head_dim must be a multiple of 4 up to 256");
+  require(d <= 256, "qk_norm_rope", "head_dim must be at most 256, got " + std::to_string(d));
+  require(!rope || d % 4 == 0, "qk_norm_rope",
+          "2D RoPE rotates halves of each half of a head: head_dim must be a multiple of 4, got " + std::to_string(d));
   require((q_norm == nullptr) == (k_norm == nullptr), "qk_norm_rope", "q_norm and k_norm go together");
   if (q_norm) require(q_norm->numel() == 2 * d && k_norm->numel() == 2 * d, "qk_norm_rope", "norm params must be [2*d]");
   if (rope) {

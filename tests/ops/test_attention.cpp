@@ -43,7 +43,10 @@ INSTANTIATE_TEST_SUITE_P(Shapes, AttentionT,
                          ::testing::Values(AttnCase{1, 1, 1, 16}, AttnCase{1, 3, 2, 16}, AttnCase{3, 17, 4, 16},
                                            AttnCase{2, 33, 2, 32}, AttnCase{1, 100, 3, 64}, AttnCase{2, 9, 1, 128},
                                            AttnCase{1, 257, 2, 64}, AttnCase{4, 13, 4, 8},
-                                           AttnCase{1, 41, 1, 256}),  // > 32 chunks: the looped path
+                                           AttnCase{1, 41, 1, 256},  // > 32 chunks: the looped path
+                                           // head_dim not a multiple of 4: zero-padded inside the op
+                                           AttnCase{3, 17, 4, 5}, AttnCase{2, 9, 3, 6}, AttnCase{1, 33, 2, 1},
+                                           AttnCase{2, 7, 8, 2}, AttnCase{1, 20, 1, 255}),
                          attn_name);
 
 TEST(AttentionGlobal, TokensOfAllFramesAttendTogether) {
@@ -67,7 +70,8 @@ TEST(AttentionErrors, RejectsBadLayouts) {
   Tensor qkv(ctx, {1, 5, 30}, DType::F32, "qkv"), o(ctx, {1, 5, 10}, DType::F32, "o");
   Recorder rec(ctx);
   EXPECT_THROW(ops::attention_qkv(rec, qkv, 3, o), Error);  // C=10 not divisible by 3 heads
-  EXPECT_THROW(ops::attention_qkv(rec, qkv, 5, o), Error);  // head_dim 2 is not a multiple of 4
+  Tensor wide(ctx, {1, 2, 3 * 260}, DType::F32, "wide"), wide_o(ctx, {1, 2, 260}, DType::F32, "wide_o");
+  EXPECT_THROW(ops::attention_qkv(rec, wide, 1, wide_o), Error);  // head_dim 260 > 256
 }
 
 }  // namespace
