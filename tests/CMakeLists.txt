@@ -76,7 +76,8 @@ target_link_libraries(test_select PRIVATE vge_select)
 vge_add_test(test_preprocess io/test_preprocess.cpp io/test_image_transform.cpp)
 target_link_libraries(test_preprocess PRIVATE vge_io)
 vge_add_test(test_model_forward model/test_forward_tiny_a.cpp model/test_geometry.cpp model/test_residency.cpp
-             model/test_track_head_tiny_a.cpp model/test_block_real_width.cpp)
+             model/test_track_head_tiny_a.cpp model/test_block_real_width.cpp model/test_memory_only_1b.cpp
+             model/test_forward_real_grid.cpp)
 vge_add_test(test_infer_cli model/test_infer_cli.cpp model/test_infer_track_cli.cpp)
 target_link_libraries(test_infer_cli PRIVATE vge_io)
 target_compile_definitions(test_infer_cli PRIVATE VGE_EDGE_BINARY="$<TARGET_FILE:vggt-edge>")
