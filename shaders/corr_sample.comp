@@ -13,7 +13,9 @@
 // Bindings:   0 fmap [S, H, W, C] fp32   1 feats [P, C] fp32   2 coords [P, 2] (x, y) fp32
 //             3 out [P, out_stride] fp32
 // Push:       CorrSamplePush { uint P; uint frames; uint H; uint W; uint C; uint radius; uint out_stride; uint out_offset;
-//                              float level_scale; float inv_sqrt_c; }
+//                              float level_scale; float inv_sqrt_c; uint fmap_first; uint frame0; uint nframes; }
+//             One dispatch per chunk of frames (ops/row_chunks.h): binding 0 holds frames [frame0, frame0 +
+//             nframes) from float fmap_first; points of other frames are skipped (each point is written once).
 // Spec:       0 local_size_x
 // Dispatch:   x = ceil(P / local_size_x), grid-stride loop; radius ≤ 5 (kMaxWindow); H, W ≥ 2 (the op
 //             checks: for a size of 1 align_corners maps every coordinate to 0, a case we do not carry).
@@ -27,6 +29,7 @@ layout(std430, binding = 3) writeonly buffer Out { float outv[]; };
 layout(push_constant) uniform Push {
   uint P, frames, H, W, C, radius, out_stride, out_offset;
   float level_scale, inv_sqrt_c;
+  uint fmap_first, frame0, nframes;
 } pc;
 
 const uint kMaxWindow = 12u;  // 2r+2 corners per axis for r ≤ 5
@@ -36,7 +39,9 @@ void main() {
   const uint win = 2u * pc.radius + 2u, side = 2u * pc.radius + 1u;
   float corner[kMaxWindow * kMaxWindow];
   for (uint p = gl_GlobalInvocationID.x; p < pc.P; p += step) {
-    const uint s = p % pc.frames;
+    const uint frame = p % pc.frames;
+    if (frame < pc.frame0 || frame >= pc.frame0 + pc.nframes) continue;
+    const uint s = frame - pc.frame0;
     const float cx = coords[p].x * pc.level_scale, cy = coords[p].y * pc.level_scale;
     const float bx = floor(cx), by = floor(cy);
     const int x_first = int(bx) - int(pc.radius), y_first = int(by) - int(pc.radius);
@@ -49,7 +54,7 @@ void main() {
         const int yy = pc.H == 1u ? 0 : y_first + int(b);
         float acc = 0.0;
         if (xx >= 0 && yy >= 0 && xx < int(pc.W) && yy < int(pc.H)) {
-          const uint m = ((s * pc.H + uint(yy)) * pc.W + uint(xx)) * pc.C, q = p * pc.C;
+          const uint m = pc.fmap_first + ((s * pc.H + uint(yy)) * pc.W + uint(xx)) * pc.C, q = p * pc.C;
           for (uint c = 0u; c < pc.C; ++c) acc += feats[q + c] * fmap[m + c];
         }
         corner[a * win + b] = acc * pc.inv_sqrt_c;

@@ -5,7 +5,7 @@
 // (padding_mode="border" for the query features; "zeros" is the grid_sample default).
 //
 // Point p reads frame p % frames.
-// Bindings:   0 map [F, H, W, C] fp32   1 points [P, 2] (x, y) fp32   2 out [P, C] fp32
+// Bindings:   0 map [frames, H, W, C] fp32 (the op binds only the frames read)   1 points [P, 2] (x, y) fp32   2 out [P, C] fp32
 // Push:       SamplePointsPush { uint P; uint frames; uint H; uint W; uint C; uint border; float sx; float sy; }
 //             sx, sy: (size-1)/max(size-1,1), grid_sample's unnormalisation of bilinear_sampler's coordinates.
 // Spec:       0 local_size_x

@@ -59,8 +59,15 @@ void conv2d(Recorder& rec, const TensorView& x, const GemmWeight& weight, const 
     linear(rec, x.reshaped({rows, C}), weight, bias, y.reshaped({rows, OC}), act);
     return;
   }
-  require(uint64_t(x.numel()) < (1ull << 32), "conv2d", "input beyond 32-bit indexing");
   Context& ctx = rec.ctx();
+  // im2col reads x whole through a texel buffer: frames go in chunks that fit one (a DPT head's
+  // full-resolution map is 137 MB per 518² frame, 8 frames 1.1 GB).
+  const auto frames = row_chunks(ctx, "conv2d", F, {rows_of("x", x.reshaped({F, H * W * C}), VK_FORMAT_R32_SFLOAT)});
+  if (frames.size() > 1) {
+    for (const RowChunk& c : frames)
+      conv2d(rec, x.rows(c.first_row, c.rows), weight, bias, s, y.rows(c.first_row, c.rows), act);
+    return;
+  }
   int64_t chunk = std::max<int64_t>(1, int64_t(kColumnBytes / 4) / K);
   if (chunk >= 64) chunk -= chunk % 64;
   chunk = std::min(chunk, rows);

@@ -3,6 +3,7 @@
 #include <cmath>
 
 #include "ops/common.h"
+#include "ops/row_chunks.h"
 
 namespace vge::ops {
 
@@ -33,12 +34,16 @@ void avg_pool2x2_nhwc(Recorder& rec, const TensorView& x, const TensorView& y) {
   const Shape want{F, H / 2, W / 2, C};
   require(y.shape == want, "avg_pool2x2_nhwc", "y must be " + shape_string(want) + ", got " + shape_string(y.shape));
   if (y.numel() == 0) return;
-  require_u32(x.numel(), "avg_pool2x2_nhwc");
   Context& ctx = rec.ctx();
-  AvgPoolPush p{uint32_t(F), uint32_t(H), uint32_t(W), uint32_t(C)};
-  rec.dispatch(storage_kernel(ctx, "avg_pool2x2_nhwc", 2, sizeof p), {x.span, y.span}, p,
-               {grid_groups(ctx, y.numel(), kLocal)},
-               {"avg_pool2x2", shape_string(x.shape), 4.0 * y.numel(), 4.0 * (x.numel() + y.numel())});
+  const Kernel& k = storage_kernel(ctx, "avg_pool2x2_nhwc", 2, sizeof(AvgPoolPush));
+  for (const RowChunk& c : row_chunks(ctx, "avg_pool2x2_nhwc", F,
+                                      {rows_of("x", x.reshaped({F, H * W * C})),
+                                       rows_of("y", y.reshaped({F, (H / 2) * (W / 2) * C}))})) {
+    AvgPoolPush p{uint32_t(c.rows), uint32_t(H), uint32_t(W), uint32_t(C), uint32_t(c[0].first), uint32_t(c[1].first)};
+    const double n = double(c.rows) * (H / 2) * (W / 2) * C;
+    rec.dispatch(k, {c[0].span, c[1].span}, p, {grid_groups(ctx, uint64_t(n), kLocal)},
+                 {"avg_pool2x2", shape_string(x.shape), 4.0 * n, 4.0 * 5 * n});
+  }
 }
 
 void sample_points_bilinear(Recorder& rec, const TensorView& map, int64_t frames, const TensorView& points,
@@ -56,12 +61,14 @@ void sample_points_bilinear(Recorder& rec, const TensorView& map, int64_t frames
           "out must be " + shape_string({P, C}) + ", got " + shape_string(out.shape));
   if (P == 0 || C == 0) return;
   require(H > 0 && W > 0, "sample_points_bilinear", "empty map");
-  require_u32(map.numel(), "sample_points_bilinear");
   require_u32(out.numel(), "sample_points_bilinear");
   Context& ctx = rec.ctx();
+  // Only frames [0, frames) are read (the tracker samples frame 0): bind just those.
+  const TensorView read = map.rows(0, frames);
+  row_chunks(ctx, "sample_points_bilinear", 1, {whole("map", read), whole("points", points), whole("out", out)});
   SamplePointsPush p{uint32_t(P), uint32_t(frames), uint32_t(H), uint32_t(W), uint32_t(C),
                      padding == Padding::Border ? 1u : 0u, unnormalise(W), unnormalise(H)};
-  rec.dispatch(storage_kernel(ctx, "sample_points_bilinear", 3, sizeof p), {map.span, points.span, out.span}, p,
+  rec.dispatch(storage_kernel(ctx, "sample_points_bilinear", 3, sizeof p), {read.span, points.span, out.span}, p,
                {grid_groups(ctx, out.numel(), kLocal)},
                {"sample_points", std::to_string(P) + "x" + shape_string(map.shape), 8.0 * out.numel(),
                 20.0 * out.numel()});
@@ -87,17 +94,23 @@ void corr_sample(Recorder& rec, const TensorView& fmap, const TensorView& feats,
           "out " + shape_string(out.shape) + " has no room for " + std::to_string(side * side) + " values at column " +
               std::to_string(out_offset));
   if (P == 0) return;
-  require_u32(fmap.numel(), "corr_sample");
   require_u32(out.numel(), "corr_sample");
   require_u32(feats.numel(), "corr_sample");
   Context& ctx = rec.ctx();
-  CorrSamplePush p{uint32_t(P), uint32_t(S), uint32_t(H), uint32_t(W), uint32_t(C), uint32_t(radius),
-                   uint32_t(out.shape[1]), uint32_t(out_offset), level_scale, 1.f / std::sqrt(float(C))};
+  // The pyramid is split by frames; every dispatch walks all points and handles those of its frames.
   const double window = double(side + 1) * double(side + 1);
-  rec.dispatch(storage_kernel(ctx, "corr_sample", 4, sizeof p), {fmap.span, feats.span, coords.span, out.span}, p,
-               {grid_groups(ctx, P, kLocal)},
-               {"corr_sample", std::to_string(P) + "x" + shape_string(fmap.shape) + " r" + std::to_string(radius),
-                2.0 * P * window * C, 4.0 * P * window * 2 * C});
+  const Kernel& k = storage_kernel(ctx, "corr_sample", 4, sizeof(CorrSamplePush));
+  for (const RowChunk& c : row_chunks(ctx, "corr_sample", S,
+                                      {rows_of("fmap", fmap.reshaped({S, H * W * C})), whole("feats", feats),
+                                       whole("coords", coords), whole("out", out)})) {
+    CorrSamplePush p{uint32_t(P), uint32_t(S), uint32_t(H), uint32_t(W), uint32_t(C), uint32_t(radius),
+                     uint32_t(out.shape[1]), uint32_t(out_offset), level_scale, 1.f / std::sqrt(float(C)),
+                     uint32_t(c[0].first), uint32_t(c.first_row), uint32_t(c.rows)};
+    const double points = double(P) * double(c.rows) / double(S);
+    rec.dispatch(k, {c[0].span, c[1].span, c[2].span, c[3].span}, p, {grid_groups(ctx, P, kLocal)},
+                 {"corr_sample", std::to_string(P) + "x" + shape_string(fmap.shape) + " r" + std::to_string(radius),
+                  2.0 * points * window * C, 4.0 * points * window * 2 * C});
+  }
 }
 
 }  // namespace vge::ops

@@ -14,6 +14,7 @@ namespace vge::ops {
 
 struct AvgPoolPush {
   uint32_t F, IH, IW, C;
+  uint32_t x_first, y_first;  // float index of the chunk's first frame in each binding
 };
 static_assert(sizeof(AvgPoolPush) <= 128);
 
@@ -26,6 +27,7 @@ static_assert(sizeof(SamplePointsPush) <= 128);
 struct CorrSamplePush {
   uint32_t P, frames, H, W, C, radius, out_stride, out_offset;
   float level_scale, inv_sqrt_c;
+  uint32_t fmap_first, frame0, nframes;  // the chunk of frames bound (ops/row_chunks.h)
 };
 static_assert(sizeof(CorrSamplePush) <= 128);
 

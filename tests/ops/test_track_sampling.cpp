@@ -26,7 +26,9 @@ TEST(AvgPool2x2Nhwc, OddSizesFloor) {
   struct Case {
     int64_t F, H, W, C;
   };
-  for (Case c : {Case{3, 21, 28, 16}, Case{2, 5, 7, 3}, Case{1, 2, 3, 5}, Case{2, 9, 4, 33}}) {
+  // The last: 5 frames of a 518² track feature map at stride 2 (259², 128 channels), 164 MiB in all:
+  // split by frames across bindings (an odd size, so no frame starts aligned).
+  for (Case c : {Case{3, 21, 28, 16}, Case{2, 5, 7, 3}, Case{1, 2, 3, 5}, Case{2, 9, 4, 33}, Case{5, 259, 259, 128}}) {
     auto x = random_floats(size_t(c.F * c.C * c.H * c.W), test_seed() + uint32_t(c.H));
     auto xh = ref::nchw_to_nhwc(x, c.F, c.C, c.H, c.W);
     GuardedTensor tx(ctx, {c.F, c.H, c.W, c.C}, &xh), ty(ctx, {c.F, c.H / 2, c.W / 2, c.C});
@@ -79,7 +81,9 @@ TEST(CorrSample, MatchesFullVolumeThenGridSample) {
   for (CorrCase c : {CorrCase{3, 5, 21, 28, 16, 2, 1.f}, CorrCase{3, 5, 10, 14, 16, 2, 0.5f},
                      CorrCase{2, 7, 5, 7, 13, 2, 0.25f}, CorrCase{1, 3, 9, 11, 4, 4, 1.f},
                      CorrCase{2, 1, 2, 3, 6, 1, 0.125f}, CorrCase{2, 3, 1, 2, 5, 4, 0.015625f},
-                     CorrCase{1, 4, 3, 1, 8, 2, 0.25f}, CorrCase{2, 2, 1, 1, 4, 1, 0.5f}}) {
+                     CorrCase{1, 4, 3, 1, 8, 2, 0.25f}, CorrCase{2, 2, 1, 1, 4, 1, 0.5f},
+                     // 17 frames of 131x129x128: the pyramid level (147 MiB) spans two bindings
+                     CorrCase{17, 2, 131, 129, 128, 3, 1.f}}) {
     const std::string what = std::to_string(c.S) + "x" + std::to_string(c.N) + " " + std::to_string(c.H) + "x" +
                              std::to_string(c.W) + " C" + std::to_string(c.C) + " r" + std::to_string(c.radius);
     const uint32_t seed = test_seed() + uint32_t(c.H * 31 + c.W);
