@@ -1,10 +1,12 @@
 # Every compute shader variant, compiled by glslc at build time and embedded in
-# vge_shaders (see cmake/EmbedShaders.cmake). Name = what ops ask the registry for.
+# vge_shaders (see cmake/EmbedShaders.cmake). Name = what ops ask the registry for: the op's
+# name (src/ops/<op>.cpp), with a suffix per variant.
 vggt_edge_shader(elementwise elementwise.comp)
-vggt_edge_shader(layernorm layernorm.comp)
+vggt_edge_shader(layer_norm layer_norm.comp)
 vggt_edge_shader(softmax softmax.comp)
 vggt_edge_shader(gemm_f32 gemm.comp)
 vggt_edge_shader(gemm_f32_vec4 gemm.comp DEFINES VEC4)
+vggt_edge_shader(gemm_row_sum gemm_row_sum.comp)  # Σk X per row for int8 weights
 foreach(fmt f32 f16 int8 int4)
   string(TOUPPER ${fmt} def)
   string(REPLACE "INT" "I" def ${def})
@@ -19,10 +21,9 @@ foreach(fmt f32 f16 int8 int4)
   vggt_edge_shader(gemm_coopmat_${fmt} gemm_coopmat.comp COOPMAT DEFINES WFMT_${def})
   vggt_edge_shader(gemm_coopmat_${fmt}_yf16 gemm_coopmat.comp COOPMAT DEFINES WFMT_${def} YFMT_F16)
 endforeach()
-vggt_edge_shader(kcenter_distance_f32 kcenter_distance.comp)
-vggt_edge_shader(kcenter_distance_f32_vec4 kcenter_distance.comp DEFINES VEC4)
+vggt_edge_shader(kcenter_f32 kcenter.comp)
+vggt_edge_shader(kcenter_f32_vec4 kcenter.comp DEFINES VEC4)
 vggt_edge_shader(attention attention.comp)
-vggt_edge_shader(row_sum row_sum.comp)
 vggt_edge_shader(qk_norm_rope qk_norm_rope.comp)
 vggt_edge_shader(patch_im2col patch_im2col.comp)
 vggt_edge_shader(assemble_tokens assemble_tokens.comp)
@@ -30,8 +31,8 @@ vggt_edge_shader(copy_rows copy_rows.comp)
 vggt_edge_shader(copy_rows_f32_f16 copy_rows.comp DEFINES DST_F16)
 vggt_edge_shader(copy_rows_f16_f32 copy_rows.comp DEFINES SRC_F16)
 vggt_edge_shader(adaln_modulate adaln_modulate.comp)
-vggt_edge_shader(im2col_nhwc im2col_nhwc.comp)
-vggt_edge_shader(pixel_shuffle pixel_shuffle.comp)
+vggt_edge_shader(conv2d conv2d.comp)  # its im2col; the GEMM does the rest
+vggt_edge_shader(conv_transpose2d conv_transpose2d.comp)  # its scatter after the GEMM
 vggt_edge_shader(resize_bilinear resize_bilinear.comp)
 # --- track head --- CorrBlock pyramid, correlation lookup, query-feature sampling
 vggt_edge_shader(avg_pool2x2_nhwc avg_pool2x2_nhwc.comp)

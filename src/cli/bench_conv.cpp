@@ -1,4 +1,4 @@
-// `vggt-edge bench conv`: the DPT heads' Conv2d (NHWC im2col + GEMM, ops/conv.h) vs the same
+// `vggt-edge bench conv`: the DPT heads' Conv2d (NHWC im2col + GEMM, ops/conv2d.h) vs the same
 // convolution on all CPU cores with Eigen (im2col into a matrix, then one GEMM — how CPU
 // frameworks lower a 3×3 conv), on the real graph's shapes. Defaults: a refinenet residual conv
 // unit of VGGT-1B at 518×392 (3×3, 256 → 256 channels on the 4× patch grid, 148×112).
@@ -12,7 +12,7 @@
 
 #include "cli/bench_util.h"
 #include "cli/commands.h"
-#include "ops/conv.h"
+#include "ops/conv2d.h"
 #include "ops/gemm_weight.h"
 #include "runtime/context.h"
 #include "vggt_edge/error.h"

@@ -11,8 +11,9 @@
 #include "cli/commands.h"
 #include "ops/elementwise.h"
 #include "ops/gemm.h"
-#include "ops/norm.h"
+#include "ops/layer_norm.h"
 #include "ops/ref/reference.h"
+#include "ops/softmax.h"
 #include "runtime/context.h"
 #include "runtime/vk_check.h"
 

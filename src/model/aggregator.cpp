@@ -2,8 +2,9 @@
 
 #include <cstdio>
 
-#include "ops/attention_prep.h"
-#include "ops/tokens.h"
+#include "ops/assemble_tokens.h"
+#include "ops/copy_rows.h"
+#include "ops/qk_norm_rope.h"
 #include "runtime/vk_check.h"
 
 namespace vge::model {

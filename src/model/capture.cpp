@@ -1,6 +1,6 @@
 #include "model/capture.h"
 
-#include "ops/tokens.h"
+#include "ops/copy_rows.h"
 #include "runtime/context.h"
 #include "runtime/vk_check.h"
 

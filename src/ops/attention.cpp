@@ -1,7 +1,6 @@
 #include "ops/attention.h"
 
 #include <cmath>
-#include <cstdlib>
 
 #include "ops/common.h"
 #include "ops/row_chunks.h"
@@ -13,21 +12,16 @@ namespace {
 // 1374 tokens, 16×64): every K/V texel fetch is a call on llvmpipe, so more query rows per fetch
 // pay even though their registers spill — R = 4: 31, 8: 40, 16: 49, 32: 49 GFLOP/s; KT = 2
 // keys per lane gave nothing (47.5 at R = 16). VGGT_EDGE_ATTN_ROWS / VGGT_EDGE_ATTN_KEYS
-// override them for experiments.
-uint32_t env_or(const char* name, uint32_t fallback, uint32_t max) {
-  const char* env = std::getenv(name);
-  const int v = env ? std::atoi(env) : 0;
-  return v >= 1 && uint32_t(v) <= max ? uint32_t(v) : fallback;
-}
+// override them for experiments (ctx.kernel_options()).
 // 16 rows suit llvmpipe (above); GPUs keep registers for occupancy instead (4, their old
 // default, not yet measured on one).
 uint32_t queries_per_group(const Context& ctx) {
-  const uint32_t fallback = ctx.caps().vk_type == VK_PHYSICAL_DEVICE_TYPE_CPU ? 16 : 4;
-  return env_or("VGGT_EDGE_ATTN_ROWS", fallback, 64);
+  if (const uint32_t rows = ctx.kernel_options().attention_rows) return rows;
+  return ctx.caps().vk_type == VK_PHYSICAL_DEVICE_TYPE_CPU ? 16 : 4;
 }
-uint32_t keys_per_lane() {
-  static const uint32_t k = env_or("VGGT_EDGE_ATTN_KEYS", 1, 8);
-  return k;
+uint32_t keys_per_lane(const Context& ctx) {
+  const uint32_t keys = ctx.kernel_options().attention_keys;
+  return keys ? keys : 1;
 }
 
 void check_rows(const HeadRows& r, const AttentionShape& s, int64_t tokens, const char* name, bool texel) {
@@ -61,7 +55,7 @@ void attention(Recorder& rec, const AttentionShape& s, const HeadRows& q, const 
   const Kernel& kern = ctx.kernel({"attention",
                                    {BindingKind::UniformTexel, BindingKind::UniformTexel, BindingKind::UniformTexel, BindingKind::Storage},
                                    sizeof(AttentionPush),
-                                   {S, rows, uint32_t(s.head_dim), keys_per_lane()},
+                                   {S, rows, uint32_t(s.head_dim), keys_per_lane(ctx)},
                                    S});
   const VkFormat f = VK_FORMAT_R32G32B32A32_SFLOAT;
   // Q, K and V are texel buffers (bound whole: every query reads all keys); the output binding

@@ -2,6 +2,7 @@
 // Helpers shared by the op wrappers: shape checks and dispatch geometry.
 #include <cstdint>
 #include <string>
+#include <vector>
 
 #include "runtime/context.h"
 #include "runtime/recorder.h"
@@ -17,6 +18,22 @@ inline void require(bool ok, const char* op, const std::string& what) {
 
 inline void require_f32(const TensorView& t, const char* op, const char* name) {
   require(t.dtype == DType::F32, op, std::string(name) + " must be F32, got " + dtype_name(t.dtype));
+}
+
+// NHWC [F, H, W, C] fp32 (the DPT heads' and the tracker's feature maps).
+inline void require_nhwc(const TensorView& t, const char* op, const char* name) {
+  require_f32(t, op, name);
+  require(t.shape.size() == 4, op, std::string(name) + " must be NHWC [F, H, W, C], got " + shape_string(t.shape));
+}
+
+inline void require_u32(int64_t v, const char* op) {
+  require(v >= 0 && v < (int64_t(1) << 32), op, "index range beyond 32 bits");
+}
+
+// A kernel of `bindings` storage buffers and a 1D workgroup of `local` invocations.
+inline const Kernel& storage_kernel(Context& ctx, const char* shader, size_t bindings, uint32_t push_size,
+                                    uint32_t local) {
+  return ctx.kernel({shader, std::vector<BindingKind>(bindings, BindingKind::Storage), push_size, {local}});
 }
 
 inline uint32_t ceil_div(uint64_t a, uint64_t b) { return static_cast<uint32_t>((a + b - 1) / b); }

@@ -1,7 +1,6 @@
 #include "ops/gemm.h"
 
 #include <cstdio>
-#include <cstdlib>
 #include <cstring>
 #include <utility>
 
@@ -87,14 +86,6 @@ std::string choose_coopmat_shape(const Context& ctx, int64_t K, const GemmTile& 
   return "";
 }
 
-// VGGT_EDGE_GEMM_PRECISION: may the GEMM round fp32 operands to fp16 (the coopmat kernel)?
-bool fp16_operands_allowed() {
-  const char* env = std::getenv("VGGT_EDGE_GEMM_PRECISION");
-  if (!env || !*env || std::string(env) == "fp32") return false;
-  if (std::string(env) == "fp16") return true;
-  throw Error(std::string("VGGT_EDGE_GEMM_PRECISION=") + env + ": expected fp32 (operands as stored) or fp16");
-}
-
 }  // namespace
 
 GemmPlan gemm_plan(const Context& ctx, WeightFormat format, int64_t K, bool residual, DType x) {
@@ -107,42 +98,42 @@ GemmPlan gemm_plan(const Context& ctx, WeightFormat format, int64_t K, bool resi
   // emulates it lane by lane). The coopmat kernel stages X and Ŵ as fp16: exact for an fp16 X
   // with fp16 or int8 weights, a rounding the caller must allow otherwise.
   const bool fp16_exact = x == DType::F16 && (format == WeightFormat::F16 || format == WeightFormat::I8);
-  const bool allow_fp16 = fp16_operands_allowed();  // checked on every device: a typo is an error
+  const KernelOptions& options = ctx.kernel_options();
+  const bool allow_fp16 = options.gemm_fp16_operands;  // VGGT_EDGE_GEMM_PRECISION=fp16
   const bool coop_auto = coop_why.empty() && (fp16_exact || allow_fp16);
   p.kernel = cpu && rotate_ok ? GemmKernel::Rotate : coop_auto ? GemmKernel::CoopMat : GemmKernel::Tiled;
-  if (const char* env = std::getenv("VGGT_EDGE_GEMM_KERNEL"); env && *env) {
-    const std::string v = env;
-    if (v == "rotate") {
-      if (!rotate_ok)
-        throw Error("VGGT_EDGE_GEMM_KERNEL=rotate: needs K % 4 == 0 (K=" + std::to_string(K) + ")");
-      p.kernel = GemmKernel::Rotate;
-    } else if (v == "coopmat") {
-      if (!coop_why.empty()) throw Error("VGGT_EDGE_GEMM_KERNEL=coopmat: " + coop_why);
-      p.kernel = GemmKernel::CoopMat;
-    } else if (v == "tiled") {
-      p.kernel = GemmKernel::Tiled;
-    } else if (v == "ksplit") {
-      if (format != WeightFormat::F32 || residual)
-        throw Error("VGGT_EDGE_GEMM_KERNEL=ksplit: fp32 weights without residual epilogue only");
-      p.kernel = GemmKernel::KSplit;
-    } else {
-      throw Error("VGGT_EDGE_GEMM_KERNEL=" + v + ": expected rotate, coopmat, tiled or ksplit");
+  if (options.gemm_kernel) {  // VGGT_EDGE_GEMM_KERNEL
+    switch (*options.gemm_kernel) {
+      case GemmKernel::Rotate:
+        if (!rotate_ok)
+          throw Error("VGGT_EDGE_GEMM_KERNEL=rotate: needs K % 4 == 0 (K=" + std::to_string(K) + ")");
+        break;
+      case GemmKernel::CoopMat:
+        if (!coop_why.empty()) throw Error("VGGT_EDGE_GEMM_KERNEL=coopmat: " + coop_why);
+        break;
+      case GemmKernel::Tiled: break;
+      case GemmKernel::KSplit:
+        if (format != WeightFormat::F32 || residual)
+          throw Error("VGGT_EDGE_GEMM_KERNEL=ksplit: fp32 weights without residual epilogue only");
+        break;
     }
+    p.kernel = *options.gemm_kernel;
   }
   p.tile = p.kernel == GemmKernel::Rotate    ? default_rotate_tile(format, ctx.caps())
            : p.kernel == GemmKernel::CoopMat ? kCoopDefaultTile
                                              : GemmTile{4, 4};
-  if (const char* env = std::getenv("VGGT_EDGE_GEMM_TILE"); env && *env) {
+  if (options.gemm_tile) {  // VGGT_EDGE_GEMM_TILE
+    const GemmTile t = *options.gemm_tile;
+    const std::string text = std::to_string(t.tm) + "x" + std::to_string(t.tn);
     const unsigned limit = p.kernel == GemmKernel::CoopMat ? 16 : 256;
-    unsigned a = 0, b = 0;
-    if (std::sscanf(env, "%ux%u", &a, &b) != 2 || a < 1 || b < 1 || a * b > limit)
-      throw Error(std::string("VGGT_EDGE_GEMM_TILE=") + env + ": expected TMxTN with TM*TN <= " + std::to_string(limit) +
+    if (uint64_t(t.tm) * t.tn > limit)
+      throw Error("VGGT_EDGE_GEMM_TILE=" + text + ": expected TMxTN with TM*TN <= " + std::to_string(limit) +
                   " for the " + gemm_kernel_name(p.kernel) + " kernel, e.g. " +
                   (p.kernel == GemmKernel::CoopMat ? "2x2" : "8x4"));
-    p.tile = {a, b};
+    p.tile = t;
     const uint64_t shared = p.kernel == GemmKernel::CoopMat ? coopmat_shared_bytes(p.coopmat, p.tile) : 0;
     if (shared > ctx.caps().max_shared_memory)
-      throw Error(std::string("VGGT_EDGE_GEMM_TILE=") + env + ": the coopmat tile needs " + std::to_string(shared) +
+      throw Error("VGGT_EDGE_GEMM_TILE=" + text + ": the coopmat tile needs " + std::to_string(shared) +
                   " bytes of shared memory, the device has " + std::to_string(ctx.caps().max_shared_memory));
   }
   return p;
@@ -184,12 +175,12 @@ std::string shader_name(const GemmPlan& p, WeightFormat f, int64_t K, bool packe
   return "";
 }
 
-// Rotate, coopmat and tiled bindings (see the shaders' headers); 8, the int8 row sums, is unused by tiled.
+// Rotate, coopmat and tiled bindings (shaders/common/gemm_bindings.glsl); 8, the int8 row sums, is unused by tiled.
 const std::vector<BindingKind> kRotateTiledBindings = {
     BindingKind::UniformTexel, BindingKind::UniformTexel, BindingKind::UniformTexel, BindingKind::Storage, BindingKind::Storage,
     BindingKind::Storage,      BindingKind::Storage,      BindingKind::Storage,      BindingKind::Storage};
 
-// Mirrors the push block of row_sum.comp.
+// Mirrors the push block of gemm_row_sum.comp.
 struct RowSumPush {
   uint32_t M;
   uint32_t texels;
@@ -201,7 +192,7 @@ void record_row_sums(Recorder& rec, const BufferSpan& x, VkFormat xfmt, int64_t 
   constexpr uint32_t kRows = 8;  // rows per workgroup
   Context& ctx = rec.ctx();
   const uint32_t S = subgroup_width(ctx);
-  const Kernel& k = ctx.kernel({"row_sum", {BindingKind::UniformTexel, BindingKind::Storage}, sizeof(RowSumPush), {S, kRows}, S});
+  const Kernel& k = ctx.kernel({"gemm_row_sum", {BindingKind::UniformTexel, BindingKind::Storage}, sizeof(RowSumPush), {S, kRows}, S});
   const RowSumPush p{uint32_t(M), uint32_t(K / 4)};
   rec.dispatch(k, {Binding(x, xfmt), sums}, p, {ceil_div(M, kRows)},
                {"row_sum", std::to_string(M) + "x" + std::to_string(K), double(M) * K,

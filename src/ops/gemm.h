@@ -17,11 +17,13 @@
 //   ksplit   shaders/gemm.comp         the first llvmpipe design (lanes split K): fp32, no residual;
 //                                      only when asked for (benchmark comparisons)
 // VGGT_EDGE_GEMM_KERNEL=rotate|coopmat|tiled|ksplit and VGGT_EDGE_GEMM_TILE=TMxTN override the
-// choice (for coopmat the tile counts accumulator matrices per subgroup, TM*TN <= 16).
+// choice (for coopmat the tile counts accumulator matrices per subgroup, TM*TN <= 16); the
+// Context reads them once (ctx.kernel_options(), runtime/kernel_options.h).
 #include <string>
 
 #include "ops/gemm_weight.h"
 #include "runtime/device_caps.h"
+#include "runtime/kernel_options.h"
 #include "runtime/recorder.h"
 #include "runtime/tensor.h"
 
@@ -29,7 +31,7 @@ namespace vge::ops {
 
 enum class Activation : uint32_t { None = 0, Gelu = 1, Relu = 2 };
 
-// Mirrors the push block of gemm_rotate.comp / gemm_tiled.comp.
+// Mirrors the push block of shaders/common/gemm_bindings.glsl (the rotate, tiled and coopmat kernels).
 struct GemmPush {
   uint32_t M;
   uint32_t N;
@@ -45,13 +47,10 @@ static_assert(sizeof(GemmPush) <= 128);
 
 enum GemmFlags : uint32_t { kGemmBias = 1, kGemmMean = 2, kGemmResidual = 4, kGemmGamma = 8 };
 
-enum class GemmKernel : uint8_t { Rotate, CoopMat, Tiled, KSplit };
+// GemmKernel and GemmTile are defined with the kernel options that can name them.
+using vge::GemmKernel;
+using vge::GemmTile;
 const char* gemm_kernel_name(GemmKernel k);
-
-// Register tile (rotate: a workgroup's TM rows × TN·lanes columns; tiled and ksplit: per thread / per workgroup).
-struct GemmTile {
-  uint32_t tm = 4, tn = 4;
-};
 
 struct GemmPlan {
   GemmKernel kernel = GemmKernel::Rotate;

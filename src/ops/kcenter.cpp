@@ -1,8 +1,6 @@
 #include "ops/kcenter.h"
 
 #include <cmath>
-#include <cstdio>
-#include <cstdlib>
 #include <cstring>
 
 #include "ops/common.h"
@@ -21,13 +19,12 @@ uint64_t texels(int64_t n, int64_t d) { return uint64_t(n) * uint64_t(use_vec4(d
 KCenterGeometry kcenter_geometry(const Context& ctx, int64_t n) {
   KCenterGeometry g;
   const uint32_t S = subgroup_width(ctx);
-  if (const char* env = std::getenv("VGGT_EDGE_KCENTER_SPLIT")) {
-    unsigned r = 0, m = 0;
-    if (std::sscanf(env, "%ux%u", &r, &m) != 2 || r < 1 || r > S || m < 1)
-      throw Error(std::string("VGGT_EDGE_KCENTER_SPLIT=") + env + ": expected ROWSxGROUPS with 1 <= ROWS <= " +
-                  std::to_string(S) + ", e.g. 8x64");
-    g.rows = r;
-    g.max_groups = m;
+  if (const auto& split = ctx.kernel_options().kcenter_split) {  // VGGT_EDGE_KCENTER_SPLIT
+    if (split->rows > S)
+      throw Error("VGGT_EDGE_KCENTER_SPLIT=" + std::to_string(split->rows) + "x" + std::to_string(split->max_groups) +
+                  ": expected ROWSxGROUPS with 1 <= ROWS <= " + std::to_string(S) + ", e.g. 8x64");
+    g.rows = split->rows;
+    g.max_groups = split->max_groups;
   }
   g.rows = std::min(g.rows, S);  // lane j owns row j of a block
   // At least four blocks per workgroup, and at most max_groups workgroups (a handful per
@@ -70,7 +67,7 @@ void record_farthest_first(Recorder& rec, const TensorView& x, int64_t first, in
 
   const bool vec4 = use_vec4(D);
   const uint32_t S = subgroup_width(ctx);
-  const Kernel& kern = ctx.kernel({vec4 ? "kcenter_distance_f32_vec4" : "kcenter_distance_f32",
+  const Kernel& kern = ctx.kernel({vec4 ? "kcenter_f32_vec4" : "kcenter_f32",
                                    {BindingKind::UniformTexel, BindingKind::Storage, BindingKind::Storage, BindingKind::Storage},
                                    sizeof(KCenterPush),
                                    {S, g.rows},

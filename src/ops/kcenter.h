@@ -1,5 +1,5 @@
 #pragma once
-// Metric k-center farthest-first traversal on the GPU (shaders/kcenter_distance.comp):
+// Metric k-center farthest-first traversal on the GPU (shaders/kcenter.comp):
 // the squared distance of every embedding to each new centre, the running minimum and
 // its argmax, all k steps recorded into one submission.
 #include <cstdint>
@@ -23,7 +23,7 @@ static_assert(sizeof(KCenterPush) <= 128);
 
 // Work split for N rows on this device (also sizes the partials scratch). Chosen from
 // the subgroup size unless VGGT_EDGE_KCENTER_SPLIT=ROWSxGROUPS overrides the register
-// block and the workgroup cap (benchmarks, experiments).
+// block and the workgroup cap (benchmarks, experiments; read once by the Context, ctx.kernel_options()).
 struct KCenterGeometry {
   uint32_t rows = 8;            // spec constant ROWS: rows per register block (<= subgroup size)
   uint32_t max_groups = 64;     // every step re-reduces all partials in every workgroup: keep it small

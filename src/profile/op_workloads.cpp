@@ -5,10 +5,11 @@
 #include <sstream>
 
 #include "ops/attention.h"
-#include "ops/conv.h"
+#include "ops/conv2d.h"
 #include "ops/elementwise.h"
 #include "ops/gemm.h"
-#include "ops/norm.h"
+#include "ops/layer_norm.h"
+#include "ops/softmax.h"
 #include "runtime/context.h"
 #include "runtime/tensor.h"
 #include "vggt_edge/error.h"

@@ -33,7 +33,7 @@ Shape gemm_shape(const Shape& s, GemmLayout layout) {
   return {};
 }
 
-// The two conv orders are ops::conv_weight_to_gemm / conv_transpose_weight_to_gemm (ops/conv.h);
+// The two conv orders are ops::conv_weight_to_gemm / conv_transpose_weight_to_gemm (ops/conv2d.h, ops/conv_transpose2d.h);
 // restated here so this library stays host-only, and tests/quant checks they agree.
 std::vector<float> to_gemm_order(std::vector<float> w, const Shape& s, GemmLayout layout) {
   if (layout == GemmLayout::Linear) return w;

@@ -6,6 +6,7 @@ add_library(vge_runtime STATIC
   device_caps.cpp
   device_select.cpp
   context.cpp
+  kernel_options.cpp
   memory.cpp
   recorder.cpp
   tensor.cpp

@@ -28,7 +28,7 @@ std::vector<DeviceCaps> Context::enumerate(const Instance& instance) {
   return out;
 }
 
-Context::Context(const ContextOptions& options) {
+Context::Context(const ContextOptions& options) : kernel_options_(options.kernels) {
   instance_ = std::make_unique<Instance>(InstanceOptions{options.validation});
   auto physicals = instance_->physical_devices();
   std::vector<DeviceCaps> all;

@@ -12,6 +12,7 @@
 
 #include "runtime/device_caps.h"
 #include "runtime/instance.h"
+#include "runtime/kernel_options.h"
 #include "runtime/memory.h"
 #include "runtime/pipeline.h"
 
@@ -20,6 +21,7 @@ namespace vge {
 struct ContextOptions {
   bool validation = validation_requested();  // VGGT_EDGE_VALIDATE=1
   std::string device;                        // default: VGGT_EDGE_DEVICE, else automatic
+  KernelOptions kernels = KernelOptions::from_environment();  // VGGT_EDGE_GEMM_KERNEL, ... (read once)
 };
 
 class Context {
@@ -44,6 +46,11 @@ class Context {
 
   // Number of validation errors/warnings so far (0 when validation is off).
   int validation_messages() const { return instance_->validation_messages(); }
+
+  // The kernel choices the ops follow (runtime/kernel_options.h). Set them between recordings:
+  // a Recorder's dispatches keep the kernels they were recorded with.
+  const KernelOptions& kernel_options() const { return kernel_options_; }
+  void set_kernel_options(const KernelOptions& options) { kernel_options_ = options; }
 
   // Built once per spec, then cached.
   const Kernel& kernel(const KernelSpec& spec);
@@ -79,6 +86,7 @@ class Context {
   std::unique_ptr<Allocator> allocator_;
   std::map<std::string, std::unique_ptr<Kernel>> kernels_;
   std::vector<bool> enabled_features_;
+  KernelOptions kernel_options_;
 };
 
 }  // namespace vge

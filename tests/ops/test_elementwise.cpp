@@ -1,4 +1,4 @@
-// Elementwise ops vs the CPU definitions, including broadcasting and GELU (erf).
+// Elementwise ops vs the CPU definitions, including broadcasting, GELU (erf) and SiLU.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -120,6 +120,18 @@ TEST(ElementwiseErrors, RejectsNonBroadcastingShapes) {
   Tensor a(ctx, {4, 5}, DType::F32, "a"), b(ctx, {3}, DType::F32, "b"), y(ctx, {4, 5}, DType::F32, "y");
   Recorder rec(ctx);
   EXPECT_THROW(ops::add(rec, a, b, y), Error);
+}
+
+TEST(Silu, MatchesDefinition) {
+  Context& ctx = context();
+  auto x = random_floats(1001, test_seed(), -9, 9);
+  GuardedTensor tx(ctx, {1001}, &x), ty(ctx, {1001});
+  Recorder rec(ctx);
+  ops::unary(rec, ops::Elementwise::Silu, tx, ty);
+  rec.run();
+  std::vector<float> want(1001);
+  for (size_t i = 0; i < want.size(); ++i) want[i] = x[i] * ref::sigmoid(x[i]);
+  expect_close(ty.to_host(), want, 5e-6, 1e-12, "silu");
 }
 
 }  // namespace

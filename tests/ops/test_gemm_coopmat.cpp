@@ -20,6 +20,7 @@
 #include "ops/gemm.h"
 #include "ops/ref/reference.h"
 #include "support/gpu_fixture.h"
+#include "support/scoped_env.h"
 
 namespace vge::test {
 namespace {
@@ -69,8 +70,11 @@ class GemmCoopMat : public ::testing::TestWithParam<CCase> {};
 
 TEST_P(GemmCoopMat, MatchesReferenceOnFp16Operands) {
   const CCase c = GetParam();
-  const ScopedEnv kernel("VGGT_EDGE_GEMM_KERNEL", "coopmat"), tile("VGGT_EDGE_GEMM_TILE", c.tile);
   Context& ctx = context();
+  const ScopedKernelOptions kernel(ctx, [&](KernelOptions& o) {
+    o.gemm_kernel = GemmKernel::CoopMat;
+    o.gemm_tile = parse_gemm_tile(c.tile);
+  });
   if (skip_without_coopmat(ctx)) GTEST_SKIP() << ctx.caps().name << " has no VK_KHR_cooperative_matrix fp16 shapes";
   if ((c.x == DType::F16 && !ctx.caps().texel_f16) || (c.y == DType::F16 && !ctx.caps().storage_16bit))
     GTEST_SKIP() << "device without fp16 texels / storage";
@@ -155,8 +159,8 @@ TEST(GemmCoopMatLarge, SplitsRowsAcrossBindings) {
   // X of one binding + 100 rows fp32 (lavapipe: 128 MiB; the binding is the smaller of
   // maxStorageBufferRange and maxTexelBufferElements): two chunks, the second starting mid-way
   // through the kernel's row tiles of the first (chunk offsets are rows, not tiles).
-  const ScopedEnv kernel("VGGT_EDGE_GEMM_KERNEL", "coopmat");
   Context& ctx = context();
+  const ScopedKernelOptions kernel(ctx, [](KernelOptions& o) { o.gemm_kernel = GemmKernel::CoopMat; });
   if (skip_without_coopmat(ctx)) GTEST_SKIP() << ctx.caps().name << " has no VK_KHR_cooperative_matrix fp16 shapes";
   const int64_t K = 1024, N = 4;
   const uint64_t binding_floats = std::min<uint64_t>(ctx.caps().max_storage_buffer_range / 4, ctx.caps().max_texel_buffer_elements);
@@ -176,8 +180,8 @@ TEST(GemmCoopMatLarge, SplitsRowsAcrossBindings) {
 }
 
 TEST(GemmCoopMatPlan, AskingWithoutTheExtensionNamesTheDevice) {
-  const ScopedEnv kernel("VGGT_EDGE_GEMM_KERNEL", "coopmat");
   Context& ctx = context();
+  const ScopedKernelOptions kernel(ctx, [](KernelOptions& o) { o.gemm_kernel = GemmKernel::CoopMat; });
   if (!skip_without_coopmat(ctx)) {
     // With the extension: the plan takes one of the device's shapes, and K % 4 != 0 is refused.
     const ops::GemmPlan p = ops::gemm_plan(ctx, ops::WeightFormat::F32, 64, false);
@@ -205,8 +209,11 @@ TEST(GemmCoopMatPlan, AskingWithoutTheExtensionNamesTheDevice) {
 }
 
 TEST(GemmCoopMatPlan, PickedByDefaultOnlyWhereFp16OperandsAreExact) {
-  const ScopedEnv no_kernel("VGGT_EDGE_GEMM_KERNEL", nullptr), no_precision("VGGT_EDGE_GEMM_PRECISION", nullptr);
   Context& ctx = context();
+  const ScopedKernelOptions device_choice(ctx, [](KernelOptions& o) {
+    o.gemm_kernel.reset();
+    o.gemm_fp16_operands = false;
+  });
   using F = ops::WeightFormat;
   auto kernel = [&](F f, DType x) { return ops::gemm_plan(ctx, f, 1024, false, x).kernel; };
   if (ctx.caps().vk_type == VK_PHYSICAL_DEVICE_TYPE_CPU) {
@@ -221,15 +228,15 @@ TEST(GemmCoopMatPlan, PickedByDefaultOnlyWhereFp16OperandsAreExact) {
   EXPECT_EQ(kernel(F::F32, DType::F32), ops::GemmKernel::Tiled) << "fp32 operands stay fp32 by default";
   EXPECT_EQ(kernel(F::I8, DType::F32), ops::GemmKernel::Tiled);
   EXPECT_EQ(kernel(F::I4, DType::F16), ops::GemmKernel::Tiled) << "q·s + o would be rounded";
-  const ScopedEnv fp16("VGGT_EDGE_GEMM_PRECISION", "fp16");
+  const ScopedKernelOptions fp16(ctx, [](KernelOptions& o) { o.gemm_fp16_operands = true; });
   EXPECT_EQ(kernel(F::F32, DType::F32), coop_or_tiled) << "rounding allowed";
 }
 
+// Environment parsing: the Context reads the setting once (KernelOptions::from_environment).
 TEST(GemmCoopMatPlan, PrecisionSettingIsChecked) {
   const ScopedEnv precision("VGGT_EDGE_GEMM_PRECISION", "tf32"), kernel("VGGT_EDGE_GEMM_KERNEL", nullptr);
-  Context& ctx = context();
   try {
-    ops::gemm_plan(ctx, ops::WeightFormat::F32, 64, false);
+    KernelOptions::from_environment();
     FAIL() << "tf32 should be refused";
   } catch (const Error& e) {
     EXPECT_NE(std::string(e.what()).find("VGGT_EDGE_GEMM_PRECISION=tf32: expected fp32"), std::string::npos) << e.what();

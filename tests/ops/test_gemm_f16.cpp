@@ -50,8 +50,8 @@ class GemmF16Activations : public ::testing::TestWithParam<ACase> {};
 
 TEST_P(GemmF16Activations, MatchesReferenceOnRoundedInputs) {
   const ACase c = GetParam();
-  const ScopedEnv kernel("VGGT_EDGE_GEMM_KERNEL", c.kernel);  // before the weight upload: it packs for the kernel
   Context& ctx = context();
+  const ScopedKernelOptions kernel(ctx, [&](KernelOptions& o) { o.gemm_kernel = parse_gemm_kernel(c.kernel); });  // before the weight upload: it packs for the kernel
   if (!ctx.caps().storage_16bit || !ctx.caps().texel_f16) GTEST_SKIP() << "device without fp16 storage / texels";
   const uint32_t seed = test_seed();
   auto xh = random_floats(c.M * c.K, seed), wh = random_floats(c.N * c.K, seed + 1),
@@ -180,8 +180,8 @@ TEST(GemmF16Errors, NonFloatActivations) {
 }
 
 TEST(GemmF16Errors, KSplitKernelTakesF32ActivationsOnly) {
-  const ScopedEnv kernel("VGGT_EDGE_GEMM_KERNEL", "ksplit");
   Context& ctx = context();
+  const ScopedKernelOptions kernel(ctx, [](KernelOptions& o) { o.gemm_kernel = GemmKernel::KSplit; });
   Tensor x(ctx, {2, 8}, DType::F32, "x"), y(ctx, {2, 3}, DType::F16, "y");
   expect_linear_error(x, y, nullptr, "linear: the ksplit kernel takes F32 activations only (x F32, y F16)");
 }

@@ -43,8 +43,8 @@ class GemmWeights : public ::testing::TestWithParam<WCase> {};
 
 TEST_P(GemmWeights, MatchesReferenceWithItsOwnWeights) {
   const WCase c = GetParam();
-  const ScopedEnv kernel("VGGT_EDGE_GEMM_KERNEL", c.kernel);  // before the upload: it packs for the kernel
   Context& ctx = context();
+  const ScopedKernelOptions kernel(ctx, [&](KernelOptions& o) { o.gemm_kernel = parse_gemm_kernel(c.kernel); });  // before the upload: it packs for the kernel
   const uint32_t seed = test_seed();
   auto xh = random_floats(c.M * c.K, seed), wh = random_floats(c.N * c.K, seed + 1),
        bh = random_floats(c.N, seed + 2), gh = random_floats(c.N, seed + 3), rh = random_floats(c.M * c.N, seed + 4);
@@ -132,20 +132,20 @@ std::vector<WCase> cases() {
 INSTANTIATE_TEST_SUITE_P(Formats, GemmWeights, ::testing::ValuesIn(cases()), case_name);
 
 TEST(GemmWeightsErrors, RotateRefusesKNotAMultipleOfFour) {
-  const ScopedEnv kernel("VGGT_EDGE_GEMM_KERNEL", "rotate");
+  const ScopedKernelOptions kernel(context(), [](KernelOptions& o) { o.gemm_kernel = GemmKernel::Rotate; });
   EXPECT_THROW(ops::gemm_plan(context(), ops::WeightFormat::F32, 7, false), Error);
 }
 
 TEST(GemmWeightsErrors, PackedWeightOnAnotherKernelIsAnError) {
-  const ScopedEnv device_choice("VGGT_EDGE_GEMM_KERNEL", nullptr);
   Context& ctx = context();
+  const ScopedKernelOptions device_choice(ctx, [](KernelOptions& o) { o.gemm_kernel.reset(); });
   if (ops::gemm_plan(ctx, ops::WeightFormat::F32, 8, false).kernel != ops::GemmKernel::Rotate)
     GTEST_SKIP() << "weights are packed only where the rotate kernel is the device's choice";
   auto wh = random_floats(4 * 8, test_seed());
   auto t = ops::upload_weight_f32(ctx, wh.data(), 4, 8, "w");
   ASSERT_NE(t.weight.packed_lanes, 0u);
   Tensor x(ctx, {2, 8}, DType::F32, "x"), y(ctx, {2, 4}, DType::F32, "y");
-  const ScopedEnv tiled("VGGT_EDGE_GEMM_KERNEL", "tiled");
+  const ScopedKernelOptions tiled(ctx, [](KernelOptions& o) { o.gemm_kernel = GemmKernel::Tiled; });
   Recorder rec(ctx);
   EXPECT_THROW(ops::linear(rec, x, t.weight, nullptr, y), Error);
   EXPECT_EQ(rec.pending(), 0u);

@@ -1,4 +1,4 @@
-// shaders/kcenter_distance.comp: the GPU squared distances and running minimum equal
+// shaders/kcenter.comp: the GPU squared distances and running minimum equal
 // the CPU ones on odd sizes (both texel variants), outputs stay inside their ranges.
 #include <gtest/gtest.h>
 

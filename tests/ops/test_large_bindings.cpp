@@ -8,13 +8,16 @@
 
 #include <cmath>
 
-#include "ops/adaln.h"
-#include "ops/attention_prep.h"
+#include "ops/adaln_modulate.h"
+#include "ops/assemble_tokens.h"
+#include "ops/copy_rows.h"
 #include "ops/elementwise.h"
-#include "ops/norm.h"
+#include "ops/layer_norm.h"
+#include "ops/patch_im2col.h"
+#include "ops/qk_norm_rope.h"
 #include "ops/ref/reference.h"
 #include "ops/row_chunks.h"
-#include "ops/tokens.h"
+#include "ops/softmax.h"
 #include "support/gpu_fixture.h"
 
 namespace vge::test {

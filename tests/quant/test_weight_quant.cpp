@@ -5,7 +5,8 @@
 
 #include <cmath>
 
-#include "ops/conv.h"
+#include "ops/conv2d.h"
+#include "ops/conv_transpose2d.h"
 #include "quant/quantized_file.h"
 #include "quant/weight_quant.h"
 #include "support/gpu_fixture.h"

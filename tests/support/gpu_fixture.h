@@ -13,7 +13,7 @@
 #include "runtime/recorder.h"
 #include "runtime/tensor.h"
 #include "runtime/vk_check.h"
-#include "support/scoped_env.h"
+#include "support/scoped_kernel_options.h"
 
 namespace vge::test {
 

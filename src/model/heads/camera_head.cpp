@@ -1,9 +1,9 @@
 #include "model/heads/camera_head.h"
 
 #include "model/heads/head_act.h"
-#include "ops/adaln.h"
+#include "ops/adaln_modulate.h"
+#include "ops/copy_rows.h"
 #include "ops/elementwise.h"
-#include "ops/tokens.h"
 #include "runtime/vk_check.h"
 
 namespace vge::model {

@@ -2,9 +2,11 @@
 
 #include "model/heads/head_act.h"
 #include "model/heads/head_utils.h"
+#include "ops/conv_transpose2d.h"
+#include "ops/copy_rows.h"
 #include "ops/elementwise.h"
-#include "ops/norm.h"
-#include "ops/tokens.h"
+#include "ops/layer_norm.h"
+#include "ops/resize_bilinear.h"
 #include "runtime/vk_check.h"
 
 namespace vge::model {

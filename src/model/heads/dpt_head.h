@@ -13,7 +13,7 @@
 #include "model/capture.h"
 #include "model/config.h"
 #include "model/weights.h"
-#include "ops/conv.h"
+#include "ops/conv2d.h"
 
 namespace vge::model {
 

@@ -2,7 +2,7 @@
 
 #include "ops/attention.h"
 #include "ops/elementwise.h"
-#include "ops/norm.h"
+#include "ops/layer_norm.h"
 #include "runtime/vk_check.h"
 
 namespace vge::model {

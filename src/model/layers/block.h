@@ -6,8 +6,8 @@
 #include <string>
 
 #include "model/weights.h"
-#include "ops/attention_prep.h"
 #include "ops/gemm.h"
+#include "ops/qk_norm_rope.h"
 #include "runtime/recorder.h"
 
 namespace vge::model {

@@ -1,7 +1,8 @@
 #include "model/layers/vision_transformer.h"
 
 #include "model/layers/pos_embed.h"
-#include "ops/tokens.h"
+#include "ops/assemble_tokens.h"
+#include "ops/patch_im2col.h"
 #include "runtime/vk_check.h"
 
 namespace vge::model {

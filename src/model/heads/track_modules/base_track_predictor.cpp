@@ -3,9 +3,10 @@
 #include <algorithm>
 
 #include "model/heads/track_modules/utils.h"
+#include "ops/copy_rows.h"
+#include "ops/corr_sample.h"
 #include "ops/elementwise.h"
-#include "ops/tokens.h"
-#include "ops/track_sampling.h"
+#include "ops/sample_points_bilinear.h"
 #include "runtime/vk_check.h"
 
 namespace vge::model::track {

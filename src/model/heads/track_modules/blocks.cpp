@@ -3,9 +3,10 @@
 #include <algorithm>
 #include <cmath>
 
+#include "ops/avg_pool2x2_nhwc.h"
+#include "ops/copy_rows.h"
+#include "ops/corr_sample.h"
 #include "ops/elementwise.h"
-#include "ops/tokens.h"
-#include "ops/track_sampling.h"
 #include "runtime/vk_check.h"
 
 namespace vge::model::track {

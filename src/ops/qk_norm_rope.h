@@ -1,6 +1,6 @@
 #pragma once
-// Per-head pre-steps of VGGT's attention (shaders/qk_norm_rope.comp and the host
-// RoPE table): qk-norm (LayerNorm over head_dim of q and k) then 2D RoPE, in place
+// Per-head pre-steps of VGGT's attention (shaders/qk_norm_rope.comp and its host
+// RoPE table, rope_table): qk-norm (LayerNorm over head_dim of q and k) then 2D RoPE, in place
 // on the fused QKV buffer.
 #include <cstdint>
 #include <vector>

@@ -1,4 +1,4 @@
-#include "ops/attention_prep.h"
+#include "ops/qk_norm_rope.h"
 
 #include <cmath>
 

@@ -1,4 +1,4 @@
-#include "ops/adaln.h"
+#include "ops/adaln_modulate.h"
 
 #include "ops/common.h"
 #include "ops/row_chunks.h"

@@ -1,73 +1,14 @@
-// The tracker's sampling shaders vs the official-code CPU references (ops/ref): the
-// CorrBlock pyramid (avg_pool2d 2×2, odd sizes), sample_features4d with border padding,
-// and the fused correlation lookup vs "full correlation volume, then zero-padded
-// grid_sample", with points inside, on the edge and far outside the map.
+// The fused correlation lookup (shaders/corr_sample.comp) vs "full correlation volume, then
+// zero-padded grid_sample" (the official CorrBlock), with points inside, on the edge and far outside.
 #include <gtest/gtest.h>
 
+#include "ops/corr_sample.h"
 #include "ops/ref/reference.h"
-#include "ops/track_sampling.h"
+#include "sample_coords.h"
 #include "support/gpu_fixture.h"
 
 namespace vge::test {
 namespace {
-
-// Coordinates spread over [-margin, size - 1 + margin] (outside points exercise the padding).
-std::vector<float> random_coords(int64_t P, int64_t H, int64_t W, float margin, uint32_t seed) {
-  auto u = random_floats(size_t(2 * P), seed, 0.f, 1.f);
-  for (int64_t p = 0; p < P; ++p) {
-    u[2 * p] = -margin + u[2 * p] * (float(W - 1) + 2 * margin);
-    u[2 * p + 1] = -margin + u[2 * p + 1] * (float(H - 1) + 2 * margin);
-  }
-  return u;
-}
-
-TEST(AvgPool2x2Nhwc, OddSizesFloor) {
-  Context& ctx = context();
-  struct Case {
-    int64_t F, H, W, C;
-  };
-  for (Case c : {Case{3, 21, 28, 16}, Case{2, 5, 7, 3}, Case{1, 2, 3, 5}, Case{2, 9, 4, 33}}) {
-    auto x = random_floats(size_t(c.F * c.C * c.H * c.W), test_seed() + uint32_t(c.H));
-    auto xh = ref::nchw_to_nhwc(x, c.F, c.C, c.H, c.W);
-    GuardedTensor tx(ctx, {c.F, c.H, c.W, c.C}, &xh), ty(ctx, {c.F, c.H / 2, c.W / 2, c.C});
-    Recorder rec(ctx);
-    ops::avg_pool2x2_nhwc(rec, tx, ty);
-    rec.run();
-    const auto want = ref::avg_pool2x2_nchw(x, c.F, c.C, c.H, c.W);
-    expect_close(ref::nhwc_to_nchw(ty.to_host(), c.F, c.H / 2, c.W / 2, c.C), want, 1e-6, 1e-12,
-                 std::to_string(c.H) + "x" + std::to_string(c.W));
-    EXPECT_EQ(ty.corrupted_guards(), 0u);
-  }
-}
-
-TEST(SamplePointsBilinear, BorderAndZeroPadding) {
-  Context& ctx = context();
-  const int64_t F = 2, H = 7, W = 9, C = 5, P = 37;
-  auto x = random_floats(size_t(F * C * H * W), test_seed());
-  auto xh = ref::nchw_to_nhwc(x, F, C, H, W);
-  auto pts = random_coords(P, H, W, 2.5f, test_seed() + 1);
-  pts[0] = 0.f, pts[1] = 0.f, pts[2] = float(W - 1), pts[3] = float(H - 1);  // the corners exactly
-  GuardedTensor tx(ctx, {F, H, W, C}, &xh), tp(ctx, {P, 2}, &pts), ty(ctx, {P, C});
-  for (bool border : {true, false}) {
-    // frames = F: point p reads frame p % F (reference: per-frame batches of the points).
-    Recorder rec(ctx);
-    ops::sample_points_bilinear(rec, tx, F, tp, border ? ops::Padding::Border : ops::Padding::Zeros, ty);
-    rec.run();
-    const auto got = ty.to_host();
-    std::vector<float> want(size_t(P * C));
-    for (int64_t f = 0; f < F; ++f) {
-      std::vector<float> fp;
-      std::vector<int64_t> idx;
-      for (int64_t p = f; p < P; p += F) idx.push_back(p), fp.push_back(pts[2 * p]), fp.push_back(pts[2 * p + 1]);
-      const auto v = ref::bilinear_sampler_nchw(std::span(x).subspan(size_t(f * C * H * W), size_t(C * H * W)), 1, C,
-                                                H, W, fp, int64_t(idx.size()), border);
-      for (size_t r = 0; r < idx.size(); ++r)
-        for (int64_t c = 0; c < C; ++c) want[size_t(idx[r] * C + c)] = v[size_t(c) * idx.size() + r];
-    }
-    expect_close(got, want, 1e-5, 1e-10, border ? "border" : "zeros");
-    EXPECT_EQ(ty.corrupted_guards(), 0u);
-  }
-}
 
 struct CorrCase {
   int64_t S, N, H, W, C, radius;

@@ -1,0 +1,63 @@
+#include "ops/conv2d.h"
+
+#include "ops/common.h"
+
+namespace vge::ops {
+
+namespace {
+constexpr uint32_t kLocal = 64;
+// im2col columns per chunk: bounded scratch even for full-resolution 3×3 convs.
+constexpr uint64_t kColumnBytes = 32ull << 20;
+}  // namespace
+
+std::vector<float> conv_weight_to_gemm(const std::vector<float>& w, int64_t OC, int64_t C, int64_t KH, int64_t KW) {
+  std::vector<float> out(w.size());
+  for (int64_t o = 0; o < OC; ++o)
+    for (int64_t c = 0; c < C; ++c)
+      for (int64_t ky = 0; ky < KH; ++ky)
+        for (int64_t kx = 0; kx < KW; ++kx)
+          out[o * KH * KW * C + (ky * KW + kx) * C + c] = w[((o * C + c) * KH + ky) * KW + kx];
+  return out;
+}
+
+void conv2d(Recorder& rec, const TensorView& x, const GemmWeight& weight, const TensorView* bias, const Conv2dShape& s,
+            const TensorView& y, Activation act) {
+  require_nhwc(x, "conv2d", "x");
+  require_nhwc(y, "conv2d", "y");
+  const int64_t F = x.shape[0], H = x.shape[1], W = x.shape[2], C = x.shape[3];
+  const int64_t OH = (H + 2 * s.pad - s.kh) / s.stride + 1, OW = (W + 2 * s.pad - s.kw) / s.stride + 1;
+  const int64_t K = s.kh * s.kw * C;
+  require(weight.K == K, "conv2d",
+          "weight must be [OC, " + std::to_string(K) + "], got " + shape_string({weight.N, weight.K}));
+  const int64_t OC = weight.N;
+  require(y.shape == Shape({F, OH, OW, OC}), "conv2d",
+          "y must be " + shape_string({F, OH, OW, OC}) + ", got " + shape_string(y.shape));
+  const int64_t rows = F * OH * OW;
+  if (rows == 0) return;
+  if (s.kh == 1 && s.kw == 1 && s.stride == 1 && s.pad == 0) {  // 1×1: the NHWC tensor is the GEMM input
+    linear(rec, x.reshaped({rows, C}), weight, bias, y.reshaped({rows, OC}), act);
+    return;
+  }
+  require(uint64_t(x.numel()) < (1ull << 32), "conv2d", "input beyond 32-bit indexing");
+  Context& ctx = rec.ctx();
+  int64_t chunk = std::max<int64_t>(1, int64_t(kColumnBytes / 4) / K);
+  if (chunk >= 64) chunk -= chunk % 64;
+  chunk = std::min(chunk, rows);
+  const Kernel& k = ctx.kernel({"conv2d", {BindingKind::UniformTexel, BindingKind::Storage}, sizeof(Im2colPush), {kLocal}});
+  const TensorView y2 = y.reshaped({rows, OC});
+  // One column buffer serves every chunk: the recorder's barrier between consecutive
+  // dispatches orders chunk i's GEMM read before chunk i+1's im2col write.
+  Tensor col(ctx, {chunk, K}, DType::F32, "conv2d.im2col");
+  for (int64_t r0 = 0; r0 < rows; r0 += chunk) {
+    const int64_t n = std::min(chunk, rows - r0);
+    const TensorView cv = col.view().rows(0, n);
+    Im2colPush p{uint32_t(n), uint32_t(r0), uint32_t(H), uint32_t(W), uint32_t(C), uint32_t(OH), uint32_t(OW),
+                 uint32_t(s.kh), uint32_t(s.kw), uint32_t(s.stride), uint32_t(s.pad)};
+    rec.dispatch(k, {Binding(x.span, VK_FORMAT_R32_SFLOAT), cv.span}, p, {grid_groups(ctx, n * s.kh * s.kw, kLocal)},
+                 {"im2col", shape_string(x.shape), 0, 8.0 * n * K});
+    linear(rec, cv, weight, bias, y2.rows(r0, n), act);
+  }
+  rec.hold(std::move(col));
+}
+
+}  // namespace vge::ops

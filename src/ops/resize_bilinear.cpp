@@ -1,0 +1,37 @@
+#include "ops/resize_bilinear.h"
+
+#include "ops/common.h"
+#include "ops/row_chunks.h"
+
+namespace vge::ops {
+
+namespace {
+constexpr uint32_t kLocal = 64;
+}  // namespace
+
+void resize_bilinear(Recorder& rec, const TensorView& x, const TensorView& y) {
+  require_nhwc(x, "resize_bilinear", "x");
+  require_nhwc(y, "resize_bilinear", "y");
+  const int64_t F = x.shape[0], IH = x.shape[1], IW = x.shape[2], C = x.shape[3], OH = y.shape[1], OW = y.shape[2];
+  require(y.shape[0] == F && y.shape[3] == C, "resize_bilinear", "batch and channels must match");
+  require(IH > 0 && IW > 0, "resize_bilinear", "empty input");
+  if (y.numel() == 0) return;
+  Context& ctx = rec.ctx();
+  // area_pixel_compute_scale with align_corners=True: (in - 1) / (out - 1), 0 for a single output.
+  const float sy = OH > 1 ? float(IH - 1) / float(OH - 1) : 0.f, sx = OW > 1 ? float(IW - 1) / float(OW - 1) : 0.f;
+  const Kernel& k = ctx.kernel({"resize_bilinear", {BindingKind::UniformTexel, BindingKind::Storage}, sizeof(ResizePush), {kLocal}});
+  require(uint64_t(y.numel()) < (1ull << 32), "resize_bilinear", "output beyond 32-bit indexing");
+  // The output is written in chunks of whole pixels that fit a storage binding (a 518² frame
+  // with 128 channels is already 137 MB); the input is read whole through a texel buffer.
+  const int64_t total = F * OH * OW;
+  for (const RowChunk& c : row_chunks(ctx, "resize_bilinear", total,
+                                      {whole("x", x, VK_FORMAT_R32_SFLOAT), rows_of("y", y.reshaped({total, C}))})) {
+    ResizePush p{uint32_t(F), uint32_t(IH), uint32_t(IW), uint32_t(OH), uint32_t(OW), uint32_t(C), sy, sx,
+                 uint32_t(c.first_row), uint32_t(c.rows), uint32_t(c[1].first)};
+    rec.dispatch(k, {Binding(c[0].span, VK_FORMAT_R32_SFLOAT), c[1].span}, p, {grid_groups(ctx, c.rows, kLocal)},
+                 {"resize_bilinear", shape_string(x.shape) + "->" + shape_string(y.shape), 10.0 * c.rows * C,
+                  20.0 * c.rows * C});
+  }
+}
+
+}  // namespace vge::ops
