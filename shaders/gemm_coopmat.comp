@@ -60,46 +60,19 @@ const uint BK = KSTEPS * CM_K;
 // start in different shared-memory banks.
 const uint LDS = BK + 8u;
 
-layout(binding = 0) uniform textureBuffer Xt;
+// Values per weight texel.
 #if defined(WFMT_F32)
-layout(binding = 1) uniform textureBuffer Wt;
 #define KC 4u
 #elif defined(WFMT_F16)
-layout(binding = 1) uniform utextureBuffer Wt;
 #define KC 8u
 #elif defined(WFMT_I8)
-layout(binding = 1) uniform utextureBuffer Wt;
 #define KC 16u
 #elif defined(WFMT_I4)
-layout(binding = 1) uniform utextureBuffer Wt;
 #define KC 32u
 #else
 #error "define one of WFMT_F32, WFMT_F16, WFMT_I8, WFMT_I4"
 #endif
-layout(binding = 2) uniform utextureBuffer Gt;
-layout(std430, binding = 3) readonly buffer Bias { float bias[]; };
-layout(std430, binding = 4) readonly buffer Chan { float chan[]; };
-layout(std430, binding = 5) readonly buffer Gamma { float gamma[]; };
-#ifdef YFMT_F16
-#define YTYPE float16_t
-#else
-#define YTYPE float
-#endif
-layout(std430, binding = 6) readonly buffer Res { YTYPE res[]; };
-layout(std430, binding = 7) buffer Y { YTYPE y[]; };
-layout(std430, binding = 8) readonly buffer RowSums { float row_sums[]; };
-
-layout(push_constant) uniform Push {
-  uint M;
-  uint N;
-  uint K;
-  uint ldy;
-  uint ldr;
-  uint w_words;     // 32-bit words per weight row (a multiple of 4)
-  uint groups;      // I4: groups per row
-  uint group_size;  // I4: G
-  uint flags;
-} pc;
+#include "common/gemm_bindings.glsl"
 
 #include "common/gemm_epilogue.glsl"
 

@@ -37,7 +37,7 @@
 // Bindings:   0 X texels RGBA32F | RGBA16F [M*K/4] (K % 4 == 0)   1 W texels [N * w_words/4]
 //             2 I4: group params R32UI [N * groups] = packHalf2x16(s, o); otherwise unused
 //             3 bias [N]  4 per-channel s[0..N) | μ[0..N) (I8)  5 γ [N]  6 R [M, ldr]  7 Y [M, ldy]
-//             8 I8 with μ: Σk X per row [M] (row_sum.comp, recorded just before); otherwise unused
+//             8 I8 with μ: Σk X per row [M] (gemm_row_sum.comp, recorded just before); otherwise unused
 //             (3..5 fp32 storage, 6..7 fp32 or with YFMT_F16 fp16 storage; unused ones may be
 //             bound to any buffer)
 // Push:       GemmPush (src/ops/gemm.h): M, N, K, ldy, ldr, w_words, groups, group_size, flags
@@ -57,54 +57,27 @@ layout(constant_id = 2) const uint TN = 2;
 layout(constant_id = 3) const uint ACT = 0;
 const uint S = gl_WorkGroupSize.x;
 
-layout(binding = 0) uniform textureBuffer Xt;
+// The weight format: texel type, values per texel (KC) and how value kk of texel j dequantises.
 #if defined(WFMT_F32)
-layout(binding = 1) uniform textureBuffer Wt;
 #define WRAW vec4
 #define KC 4
 #define WVAL(j, kk) wv[j][kk]
 #elif defined(WFMT_F16)
-layout(binding = 1) uniform utextureBuffer Wt;
 #define WRAW uvec4
 #define KC 8
 #define WVAL(j, kk) unpackHalf2x16(wv[j][(kk) / 2u])[(kk) % 2u]
 #elif defined(WFMT_I8)
-layout(binding = 1) uniform utextureBuffer Wt;
 #define WRAW uvec4
 #define KC 16
 #define WVAL(j, kk) float(bitfieldExtract(int(wv[j][(kk) / 4u]), int(8u * ((kk) % 4u)), 8))
 #elif defined(WFMT_I4)
-layout(binding = 1) uniform utextureBuffer Wt;
 #define WRAW uvec4
 #define KC 32
 #define WVAL(j, kk) fma(float(bitfieldExtract(int(wv[j][(kk) / 8u]), int(4u * ((kk) % 8u)), 4)), gs[j].x, gs[j].y)
 #else
 #error "define one of WFMT_F32, WFMT_F16, WFMT_I8, WFMT_I4"
 #endif
-layout(binding = 2) uniform utextureBuffer Gt;
-layout(std430, binding = 3) readonly buffer Bias { float bias[]; };
-layout(std430, binding = 4) readonly buffer Chan { float chan[]; };
-layout(std430, binding = 5) readonly buffer Gamma { float gamma[]; };
-#ifdef YFMT_F16
-#define YTYPE float16_t
-#else
-#define YTYPE float
-#endif
-layout(std430, binding = 6) readonly buffer Res { YTYPE res[]; };
-layout(std430, binding = 7) buffer Y { YTYPE y[]; };
-layout(std430, binding = 8) readonly buffer RowSums { float row_sums[]; };
-
-layout(push_constant) uniform Push {
-  uint M;
-  uint N;
-  uint K;
-  uint ldy;
-  uint ldr;
-  uint w_words;     // 32-bit words per weight row (a multiple of 4)
-  uint groups;      // I4: groups per row
-  uint group_size;  // I4: G
-  uint flags;
-} pc;
+#include "common/gemm_bindings.glsl"
 
 #include "common/gemm_epilogue.glsl"
 

@@ -36,35 +36,7 @@ layout(constant_id = 2) const uint TN = 4;
 layout(constant_id = 3) const uint ACT = 0;
 layout(constant_id = 4) const uint BK = 16;
 
-layout(binding = 0) uniform textureBuffer Xt;
-#ifdef WFMT_F32
-layout(binding = 1) uniform textureBuffer Wt;
-#else
-layout(binding = 1) uniform utextureBuffer Wt;
-#endif
-layout(binding = 2) uniform utextureBuffer Gt;
-layout(std430, binding = 3) readonly buffer Bias { float bias[]; };
-layout(std430, binding = 4) readonly buffer Chan { float chan[]; };
-layout(std430, binding = 5) readonly buffer Gamma { float gamma[]; };
-#ifdef YFMT_F16
-#define YTYPE float16_t
-#else
-#define YTYPE float
-#endif
-layout(std430, binding = 6) readonly buffer Res { YTYPE res[]; };
-layout(std430, binding = 7) buffer Y { YTYPE y[]; };
-
-layout(push_constant) uniform Push {
-  uint M;
-  uint N;
-  uint K;
-  uint ldy;
-  uint ldr;
-  uint w_words;
-  uint groups;
-  uint group_size;
-  uint flags;
-} pc;
+#include "common/gemm_bindings.glsl"
 
 #include "common/gemm_epilogue.glsl"
 
