@@ -2,6 +2,10 @@
 // Fused multi-head attention (shaders/attention.comp): softmax(Q·Kᵀ·scale)·V with
 // an online fp32 softmax, batched over frames × heads (frame attention) or over
 // heads across all tokens (global attention). Memory O(N·d): no score matrix.
+// Bindings: the output is split by batches or query rows (ops/row_chunks.h); Q, K and V cannot
+// split (every query reads every key) and are bound whole as vec4 texel buffers, so the fused
+// QKV must fit maxTexelBufferElements texels (lavapipe: 2 GiB, global attention of ~160 frames at
+// 518²); past that the recorder's error names the kernel and the size.
 #include <cstdint>
 
 #include "runtime/recorder.h"

@@ -10,6 +10,7 @@
 #include <map>
 
 #include "model/vggt.h"
+#include "support/scoped_env.h"
 #include "tiny_a_fixture.h"
 
 namespace vge::test {

@@ -9,6 +9,7 @@
 #include "model/shapes_only_checkpoint.h"
 #include "model/vggt.h"
 #include "support/gpu_fixture.h"
+#include "support/scoped_env.h"
 
 namespace vge::test {
 namespace {
