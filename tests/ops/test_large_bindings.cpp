@@ -10,6 +10,7 @@
 
 #include "ops/adaln_modulate.h"
 #include "ops/assemble_tokens.h"
+#include "ops/attention.h"
 #include "ops/copy_rows.h"
 #include "ops/elementwise.h"
 #include "ops/layer_norm.h"
@@ -257,6 +258,80 @@ TEST(LargeBindings, CopyRowsToFp16AndBack) {
   EXPECT_EQ(mismatches, 0u) << "of " << got.size() << " values (first: " << got[0] << " vs " << want[0] << ")";
   Recorder rec2(ctx);
   EXPECT_THROW(ops::copy_rows(rec2, half, 0, C, half, C, 2 * C, 1, C), Error);  // F16 -> F16 is not a variant
+}
+
+}  // namespace
+}  // namespace vge::test
+
+namespace vge::test {
+namespace {
+
+// softmax(q·kᵀ·scale)·v of one query row against `nk` keys, per head, in double.
+std::vector<float> attention_row(const float* q, const std::vector<float>& kv, int64_t nk, int64_t kstride, int64_t koff,
+                                 int64_t voff, int64_t heads, int64_t d, double scale) {
+  std::vector<float> o(size_t(heads * d));
+  for (int64_t h = 0; h < heads; ++h) {
+    std::vector<double> s(static_cast<size_t>(nk));
+    double m = -1e300, sum = 0;
+    for (int64_t j = 0; j < nk; ++j) {
+      double dot = 0;
+      for (int64_t i = 0; i < d; ++i) dot += double(q[h * d + i]) * kv[size_t(j * kstride + koff + h * d + i)];
+      m = std::max(m, s[size_t(j)] = dot * scale);
+    }
+    for (auto& v : s) sum += (v = std::exp(v - m));
+    for (int64_t i = 0; i < d; ++i) {
+      double acc = 0;
+      for (int64_t j = 0; j < nk; ++j) acc += s[size_t(j)] * kv[size_t(j * kstride + voff + h * d + i)];
+      o[size_t(h * d + i)] = float(acc / sum);
+    }
+  }
+  return o;
+}
+
+TEST(LargeBindings, AttentionOutputSplitByQueryRowsAndByBatches) {
+  // Few keys keep it cheap; the output rows are far apart (a wide destination), so the output
+  // range passes one binding: split by query rows (one batch), then by batches.
+  Context& ctx = context();
+  SKIP_ON_HUGE_BINDINGS(ctx);
+  const int64_t heads = 2, d = 8, C = heads * d, nk = 37;
+  const uint32_t seed = test_seed();
+  {
+    const int64_t ostride = 4100, nq = binding_floats(ctx) / ostride + 97;
+    auto qkv = random_floats(size_t(nq * 3 * C), seed, -2.f, 2.f);
+    Tensor t = Tensor::from_host(ctx, {nq, 3 * C}, qkv.data(), "qkv");
+    std::vector<float> init(size_t(nq * ostride), -5.f);
+    Tensor o = Tensor::from_host(ctx, {nq * ostride}, init.data(), "o");
+    Recorder rec(ctx);
+    ops::attention(rec, {1, nq, nk, heads, d}, {t, 0, 3 * C, 0}, {t, C, 3 * C, 0}, {t, 2 * C, 3 * C, 0}, {o, 3, ostride, 0},
+                   0.35f);
+    rec.run();
+    const auto got = o.to_host(ctx);
+    for (int64_t r : {int64_t(0), int64_t(1), nq / 2, binding_floats(ctx) / ostride, nq - 1}) {
+      const auto want = attention_row(&qkv[size_t(r * 3 * C)], qkv, nk, 3 * C, C, 2 * C, heads, d, 0.35);
+      expect_close(std::vector<float>(got.begin() + r * ostride + 3, got.begin() + r * ostride + 3 + C), want, 2e-6,
+                   1e-11, "query row " + std::to_string(r));
+    }
+    EXPECT_EQ(got[5 + C], -5.f) << "columns past the heads are untouched";
+  }
+  {
+    const int64_t B = 3, n = 40, bstride = binding_floats(ctx) / 2 + 13;
+    auto qkv = random_floats(size_t(B * n * 3 * C), seed + 1, -2.f, 2.f);
+    Tensor t = Tensor::from_host(ctx, {B * n, 3 * C}, qkv.data(), "qkv");
+    Tensor o(ctx, {B * bstride}, DType::F32, "o");
+    Recorder rec(ctx);
+    ops::attention(rec, {B, n, n, heads, d}, {t, 0, 3 * C, n * 3 * C}, {t, C, 3 * C, n * 3 * C},
+                   {t, 2 * C, 3 * C, n * 3 * C}, {o, 0, C, bstride}, 0.35f);
+    rec.run();
+    const auto got = o.to_host(ctx);
+    for (int64_t b = 0; b < B; ++b) {
+      const std::vector<float> kv(qkv.begin() + b * n * 3 * C, qkv.begin() + (b + 1) * n * 3 * C);
+      for (int64_t r : {int64_t(0), n - 1}) {
+        const auto want = attention_row(&kv[size_t(r * 3 * C)], kv, n, 3 * C, C, 2 * C, heads, d, 0.35);
+        expect_close(std::vector<float>(got.begin() + b * bstride + r * C, got.begin() + b * bstride + (r + 1) * C), want,
+                     2e-6, 1e-11, "batch " + std::to_string(b) + " row " + std::to_string(r));
+      }
+    }
+  }
 }
 
 }  // namespace
