@@ -24,7 +24,7 @@ vge_add_test(test_ops ops/test_elementwise.cpp ops/test_layer_norm.cpp ops/test_
          ops/test_attention.cpp ops/test_qk_norm_rope.cpp ops/test_patch_im2col.cpp ops/test_assemble_tokens.cpp
          ops/test_copy_rows.cpp ops/test_adaln_modulate.cpp ops/test_conv2d.cpp ops/test_conv_transpose2d.cpp
          ops/test_resize_bilinear.cpp ops/test_avg_pool2x2_nhwc.cpp ops/test_sample_points_bilinear.cpp
-         ops/test_corr_sample.cpp ops/test_large_bindings.cpp)
+         ops/test_corr_sample.cpp ops/test_large_bindings.cpp ops/test_kcenter.cpp)
 target_link_libraries(test_ops PRIVATE vge_ops vge_ops_ref vge_quant)
 target_link_libraries(test_runtime PRIVATE vge_ops)
 
@@ -76,7 +76,7 @@ vge_add_test(test_dino_embedder select/test_dino_embedder.cpp)
 target_link_libraries(test_dino_embedder PRIVATE vge_select)
 vge_add_test(test_select select/test_sampling.cpp select/test_kmeans.cpp select/test_kcenter.cpp
              select/test_online_kcenter.cpp select/test_embeddings_file.cpp select/test_weightfree_embedder.cpp
-             select/test_frames.cpp select/test_select.cpp ops/test_kcenter.cpp)
+             select/test_frames.cpp select/test_select.cpp)
 target_link_libraries(test_select PRIVATE vge_select)
 # --- model issue tests ---
 vge_add_test(test_preprocess io/test_preprocess.cpp io/test_image_transform.cpp)

@@ -40,6 +40,7 @@ add_library(vge_ops_ref STATIC
   ref/avg_pool2x2_nhwc.cpp
   ref/sample_points_bilinear.cpp
   ref/corr_sample.cpp
+  ref/kcenter.cpp
   ref/nhwc_layout.cpp)
 target_include_directories(vge_ops_ref PUBLIC ${PROJECT_SOURCE_DIR}/src)
 target_link_libraries(vge_ops_ref PRIVATE Eigen3::Eigen)  # linear / layer_norm / softmax, in double

@@ -6,8 +6,7 @@
 #include <cstring>
 
 #include "ops/kcenter.h"
-#include "select/embeddings.h"
-#include "select/kcenter.h"
+#include "ops/ref/reference.h"
 #include "support/gpu_fixture.h"
 
 namespace vge::test {
@@ -36,16 +35,10 @@ TEST_P(KCenterDistances, EqualCpu) {
   ASSERT_EQ(got.order.size(), size_t(k));
   EXPECT_EQ(got.order[0], first);
 
-  select::Embeddings e{n, d, xh, "test", {}};
-  std::vector<float> want(static_cast<size_t>(n));
+  const std::vector<int64_t> centres(got.order.begin(), got.order.end());
+  const std::vector<float> want = ref::kcenter_min_distances(xh, n, d, centres);
   double max_d2 = 0;
-  for (int64_t i = 0; i < n; ++i) {
-    double best = 1e300;
-    for (int64_t c : got.order) best = std::min(best, select::squared_distance(e.row_ptr(i), e.row_ptr(c), d));
-    const bool centre = std::find(got.order.begin(), got.order.end(), i) != got.order.end();
-    want[size_t(i)] = centre ? -1.f : float(best);
-    if (!centre) max_d2 = std::max(max_d2, best);
-  }
+  for (float v : want) max_d2 = std::max(max_d2, double(v));
   // float sums of d terms of size <= 16: relative error ~ d * 2^-24.
   expect_close(got.min_dist, want, 1e-6 * double(d) * 16.0, 1e-10, "min_dist");
   EXPECT_NEAR(got.radius, std::sqrt(max_d2), 1e-5 * std::max(1.0, std::sqrt(max_d2))) << "covering radius";

@@ -104,4 +104,10 @@ std::vector<float> corr_sample_level(std::span<const float> fmaps, int64_t S, in
                                      std::span<const float> targets, std::span<const float> coords, int64_t N,
                                      float level_scale, int64_t radius);
 
+// --- kcenter (ops/ref/kcenter.cpp) ---
+// What shaders/kcenter.comp keeps for a farthest-first traversal: min_j ||x_i - x_c_j||² over the
+// centres (in double), -1 at the centres. x [n, d].
+std::vector<float> kcenter_min_distances(std::span<const float> x, int64_t n, int64_t d,
+                                         std::span<const int64_t> centres);
+
 }  // namespace vge::ref
