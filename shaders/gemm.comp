@@ -13,8 +13,9 @@
 // Rows and columns past M/N are clamped on read and skipped on write.
 //
 // Bindings:   0 X texels [M*K]   1 W texels [N*K]   2 bias [N] fp32 storage   3 Y [M, ldy] fp32 storage
-// Push:       GemmPush (src/ops/gemm.h); this kernel reads M, N, K, ldy and flags bit 0 (bias)
-// Spec:       0 local_size_x (= subgroup size S), 1 TM, 2 TN, 3 ACT (0 none, 1 GELU erf, 2 ReLU)
+// Push:       GemmPush (src/ops/gemm.h); this kernel reads M, N, K, ldy and flags bits 0 (bias),
+//             4 (GELU) and 5 (ReLU)
+// Spec:       0 local_size_x (= subgroup size S), 1 TM, 2 TN
 // Dispatch:   x = ceil(N / TN), y = ceil(M / TM).
 #extension GL_EXT_samplerless_texture_functions : require  // textureBuffer (samplerBuffer: invalid in SPIR-V 1.6)
 #extension GL_GOOGLE_include_directive : require
@@ -24,7 +25,6 @@
 layout(local_size_x_id = 0) in;
 layout(constant_id = 1) const uint TM = 4;
 layout(constant_id = 2) const uint TN = 4;
-layout(constant_id = 3) const uint ACT = 0;
 
 layout(binding = 0) uniform textureBuffer Xt;
 layout(binding = 1) uniform textureBuffer Wt;
@@ -90,8 +90,8 @@ void main() {
       const uint m = m0 + r, n = n0 + c;
       if (lane == 0u && m < pc.M && n < pc.N) {
         if ((pc.flags & 1u) != 0u) s += bias[n];
-        if (ACT == 1u) s = vge_gelu(s);
-        if (ACT == 2u) s = max(s, 0.0);
+        if ((pc.flags & 16u) != 0u) s = vge_gelu(s);
+        if ((pc.flags & 32u) != 0u) s = max(s, 0.0);
         y[m * pc.ldy + n] = s;
       }
     }

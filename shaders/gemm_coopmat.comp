@@ -27,7 +27,7 @@
 // Push:       GemmPush (src/ops/gemm.h)
 // Spec:       0 local_size_x = SG·WGM·WGN, 1 SG (the subgroup size), 2 CM_M, 3 CM_N, 4 CM_K
 //             (a shape the device reports), 5 WGM, 6 WGN, 7 TMC, 8 TNC, 9 KSTEPS (BK = KSTEPS·CM_K,
-//             a multiple of 32), 10 ACT
+//             a multiple of 32); the activation is a flag
 // Dispatch:   x = ceil(N / BN), y = ceil(M / BM).
 #extension GL_EXT_samplerless_texture_functions : require  // textureBuffer (samplerBuffer: invalid in SPIR-V 1.6)
 #extension GL_GOOGLE_include_directive : require
@@ -50,7 +50,6 @@ layout(constant_id = 6) const uint WGN = 2;
 layout(constant_id = 7) const uint TMC = 2;
 layout(constant_id = 8) const uint TNC = 2;
 layout(constant_id = 9) const uint KSTEPS = 2;
-layout(constant_id = 10) const uint ACT = 0;
 
 const uint THREADS = SG * WGM * WGN;
 const uint BM = WGM * TMC * CM_M;

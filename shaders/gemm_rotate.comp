@@ -41,7 +41,7 @@
 //             (3..5 fp32 storage, 6..7 fp32 or with YFMT_F16 fp16 storage; unused ones may be
 //             bound to any buffer)
 // Push:       GemmPush (src/ops/gemm.h): M, N, K, ldy, ldr, w_words, groups, group_size, flags
-// Spec:       0 local_size_x = S (the subgroup size), 1 TM, 2 TN, 3 ACT (0 none, 1 GELU erf, 2 ReLU)
+// Spec:       0 local_size_x = S (the subgroup size), 1 TM, 2 TN (the activation is a flag)
 // Dispatch:   x = ceil(M / TM), y = ceil(N / (TN·S)).
 #extension GL_EXT_samplerless_texture_functions : require  // textureBuffer (samplerBuffer: invalid in SPIR-V 1.6)
 #extension GL_GOOGLE_include_directive : require
@@ -54,7 +54,6 @@
 layout(local_size_x_id = 0) in;
 layout(constant_id = 1) const uint TM = 8;
 layout(constant_id = 2) const uint TN = 2;
-layout(constant_id = 3) const uint ACT = 0;
 const uint S = gl_WorkGroupSize.x;
 
 // The weight format: texel type, values per texel (KC) and how value kk of texel j dequantises.

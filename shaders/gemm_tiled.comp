@@ -20,7 +20,7 @@
 // Bindings:   as gemm_rotate.comp: 0 X texels R32F | R16F, 1 W texels (above), 2 I4 group params
 //             R32UI, 3 bias, 4 per-channel s | μ, 5 γ (fp32 storage), 6 R, 7 Y (fp32 | fp16 storage)
 // Push:       GemmPush (src/ops/gemm.h)
-// Spec:       0 WG (local size x = y), 1 TM, 2 TN, 3 ACT, 4 BK
+// Spec:       0 WG (local size x = y), 1 TM, 2 TN, 3 BK (the activation is a flag)
 // Dispatch:   x = ceil(N / (WG·TN)), y = ceil(M / (WG·TM)).
 #extension GL_EXT_samplerless_texture_functions : require  // textureBuffer (samplerBuffer: invalid in SPIR-V 1.6)
 #extension GL_GOOGLE_include_directive : require
@@ -33,8 +33,7 @@ layout(local_size_x_id = 0, local_size_y_id = 0) in;
 layout(constant_id = 0) const uint WG = 16;
 layout(constant_id = 1) const uint TM = 4;
 layout(constant_id = 2) const uint TN = 4;
-layout(constant_id = 3) const uint ACT = 0;
-layout(constant_id = 4) const uint BK = 16;
+layout(constant_id = 3) const uint BK = 16;
 
 #include "common/gemm_bindings.glsl"
 

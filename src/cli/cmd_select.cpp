@@ -115,7 +115,11 @@ void run_select(const SelectArgs& a) {
       if (emb.names.empty()) emb.names = source->names();
     }
   } else {
-    auto embedder = select::make_embedder(eopt);
+    // uniform and random ignore the embedding: the weight-free one (milliseconds per frame) serves
+    // for the reported covering radius, unless the embeddings themselves are asked for.
+    const bool uses_embedding = (opt.strategy != select::Strategy::Uniform && opt.strategy != select::Strategy::Random) ||
+                                !a.embeddings_out.empty();
+    auto embedder = select::make_embedder(uses_embedding ? eopt : select::EmbedderOptions{});
     const bool tty = !a.quiet && !a.json && isatty(2);
     emb = select::embed_frames(*source, *embedder, [&](int64_t done) {
       if (tty) std::fprintf(stderr, "\rembedding (%s): %lld frames", embedder->name().c_str(), (long long)done);

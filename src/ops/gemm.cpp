@@ -36,7 +36,15 @@ int mesa_major(const DeviceCaps& caps) {
 // medians of 3: the issue-3 notes). Every texel fetch is a call of ~45 instructions, so tiles
 // are as large as the JIT keeps in registers, and where that ends moves between Mesa/LLVM
 // versions, not monotonically: Mesa 25.0 runs fp32 16x16 at 6.8 GFLOP/s and 8x4 at 23 (its
-// 16x16 accumulators go to scratch memory); Mesa 22.3 runs 16x16 at 55 and 8x8 at 40.
+// 16x16 accumulators go to scratch memory). A tile also costs LLVM compile time on a user's
+// first run (issue 15), which grows faster than the tile: on Mesa 22.3 (2072x1024x{1024,4096},
+// GFLOP/s and first-dispatch compile seconds)
+//          16x16         8x16          16x8         8x8
+//   f32    44-50  18 s   44-50   6 s   32-40  5 s   35-39  2 s
+//   int8   38-44  50 s   47-49  12 s   38-56  8 s   39-54  3 s
+//   f16    47-58  15 s   45-62   6 s   46-61  5 s   39-46  3 s
+//   int4   --            46      5 s   40     6 s   37     2 s
+// so 8x16 (TM rows x TN column sets) for every format there.
 GemmTile default_rotate_tile(WeightFormat f, const DeviceCaps& caps) {
   const int mesa = mesa_major(caps);
   if (mesa >= 23 && mesa <= 25) return {8, 4};  // measured on 25.0.7 (LLVM 19); 23-24 unmeasured
@@ -44,13 +52,7 @@ GemmTile default_rotate_tile(WeightFormat f, const DeviceCaps& caps) {
     if (f == WeightFormat::I8) return {8, 16};
     return {16, 16};
   }
-  switch (f) {  // Mesa 22.3.6 (LLVM 15), Debian 12; also where the driver is not Mesa
-    case WeightFormat::F32: return {16, 16};
-    case WeightFormat::F16: return {16, 8};   // its dequantised 8-value chunks spill at 16 columns
-    case WeightFormat::I8: return {16, 16};
-    case WeightFormat::I4: return {16, 8};    // 32 values per weight texel: 8 column sets fill the registers
-  }
-  return {16, 16};
+  return {8, 16};  // Mesa 22.3.6 (LLVM 15), Debian 12; also where the driver is not Mesa
 }
 
 // X is read as vec4 texels (RGBA32F): rows must be whole texels.
@@ -253,7 +255,6 @@ void linear(Recorder& rec, const TensorView& x, const GemmWeight& w, const Tenso
   require(uint64_t(N * w.row_words) <= std::min<uint64_t>(range_floats, uint64_t(caps.max_texel_buffer_elements) * texel_words),
           "linear", "weight [" + std::to_string(N) + ", " + std::to_string(K) + "] is larger than one binding; split N");
 
-  const uint32_t act = static_cast<uint32_t>(epi.act);
   Groups per_chunk_groups;
   uint32_t rows_per_group = 1;
   KernelSpec spec;
@@ -261,7 +262,7 @@ void linear(Recorder& rec, const TensorView& x, const GemmWeight& w, const Tenso
   switch (plan.kernel) {
     case GemmKernel::Rotate:
       spec.bindings = kRotateTiledBindings;
-      spec.spec = {plan.lanes, plan.tile.tm, plan.tile.tn, act};
+      spec.spec = {plan.lanes, plan.tile.tm, plan.tile.tn};
       spec.required_subgroup_size = plan.lanes;  // one subgroup per workgroup
       per_chunk_groups.x = ceil_div(N, uint64_t(plan.tile.tn) * plan.lanes);
       rows_per_group = plan.tile.tm;
@@ -270,7 +271,7 @@ void linear(Recorder& rec, const TensorView& x, const GemmWeight& w, const Tenso
       const CoopMatShape& cm = plan.coopmat;
       spec.bindings = kRotateTiledBindings;
       spec.spec = {plan.lanes * kCoopWGM * kCoopWGN, plan.lanes, cm.m, cm.n, cm.k, kCoopWGM, kCoopWGN,
-                   plan.tile.tm, plan.tile.tn, kCoopBK / cm.k, act};
+                   plan.tile.tm, plan.tile.tn, kCoopBK / cm.k};
       // The shader maps subgroups to sub-tiles: exactly the subgroup size it was built for, all
       // lanes active (cooperative-matrix operations take the whole subgroup).
       spec.required_subgroup_size = plan.lanes;
@@ -282,7 +283,7 @@ void linear(Recorder& rec, const TensorView& x, const GemmWeight& w, const Tenso
     case GemmKernel::Tiled: {
       const uint32_t wg = tiled_wg(ctx);
       spec.bindings = kRotateTiledBindings;  // binding 8 (row sums) unused by the tiled shader
-      spec.spec = {wg, plan.tile.tm, plan.tile.tn, act, kTiledBK};
+      spec.spec = {wg, plan.tile.tm, plan.tile.tn, kTiledBK};
       require(uint64_t(kTiledBK) * (wg * (plan.tile.tm + plan.tile.tn) + 2) * 4 <= caps.max_shared_memory, "linear",
               "tile does not fit the device's shared memory");
       per_chunk_groups.x = ceil_div(N, uint64_t(wg) * plan.tile.tn);
@@ -291,7 +292,7 @@ void linear(Recorder& rec, const TensorView& x, const GemmWeight& w, const Tenso
     }
     case GemmKernel::KSplit:
       spec.bindings = {BindingKind::UniformTexel, BindingKind::UniformTexel, BindingKind::Storage, BindingKind::Storage};
-      spec.spec = {plan.lanes, plan.tile.tm, plan.tile.tn, act};
+      spec.spec = {plan.lanes, plan.tile.tm, plan.tile.tn};
       spec.required_subgroup_size = plan.lanes;
       per_chunk_groups.x = ceil_div(N, plan.tile.tn);
       rows_per_group = plan.tile.tm;
@@ -313,7 +314,8 @@ void linear(Recorder& rec, const TensorView& x, const GemmWeight& w, const Tenso
       int64_t(caps.max_storage_buffer_range / xsize) / K);
   require(max_rows >= 1, "linear", "one row of x is larger than a binding");
   uint32_t flags = (bias ? kGemmBias : 0u) | (w.has_mean ? kGemmMean : 0u) | (epi.residual ? kGemmResidual : 0u) |
-                   (epi.gamma ? kGemmGamma : 0u);
+                   (epi.gamma ? kGemmGamma : 0u) | (epi.act == Activation::Gelu ? kGemmGelu : 0u) |
+                   (epi.act == Activation::Relu ? kGemmRelu : 0u);
   const TensorView x2 = x.reshaped({M, K}), y2 = y.reshaped({M, N});
   const TensorView r2 = epi.residual ? epi.residual->reshaped({M, N}) : y2;
   const BufferSpan groups_span = w.groups.size ? w.groups : w.data;

@@ -47,7 +47,11 @@ struct GemmPush {
 };
 static_assert(sizeof(GemmPush) <= 128);
 
-enum GemmFlags : uint32_t { kGemmBias = 1, kGemmMean = 2, kGemmResidual = 4, kGemmGamma = 8 };
+// The epilogue's steps (shaders/common/gemm_epilogue.glsl). The activation is a flag rather than a
+// specialization constant, so one pipeline per weight format serves every layer.
+enum GemmFlags : uint32_t {
+  kGemmBias = 1, kGemmMean = 2, kGemmResidual = 4, kGemmGamma = 8, kGemmGelu = 16, kGemmRelu = 32
+};
 
 // GemmKernel and GemmTile are defined with the kernel options that can name them.
 using vge::GemmKernel;

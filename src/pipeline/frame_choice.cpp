@@ -60,7 +60,11 @@ FrameChoice choose_frames(const FrameChoiceOptions& o, Context* gpu, const fs::p
   FrameChoice c;
   const auto t_embed = std::chrono::steady_clock::now();
   // The embedder lives only for this step: its device memory is free again before inference.
-  auto embedder = all ? select::make_embedder({}) : select::make_embedder(o.embedder);
+  // Strategies that ignore the embedding (all, uniform, random) get the weight-free one: the
+  // frames are decoded anyway (which are readable, their sizes), it costs milliseconds per frame
+  // where DINOv2 costs seconds, and selection.json still reports a covering radius (in its space).
+  const bool uses_embedding = !all && o.strategy != "uniform" && o.strategy != "random";
+  auto embedder = uses_embedding ? select::make_embedder(o.embedder) : select::make_embedder({});
   const select::Embeddings emb = select::embed_frames(*source, *embedder, progress);
   c.embed_seconds = seconds_since(t_embed);
   c.source_kind = source->kind();

@@ -111,6 +111,8 @@ Allocator::Allocator(VkDevice device, VkPhysicalDevice pd, const DeviceCaps& cap
   if (force_staging_requested()) host_visible_ = false;
   const uint32_t heap = mem.memoryTypes[memory_type_].heapIndex;
   if (!std::getenv("VGGT_EDGE_MEMORY_BUDGET_MB")) stats_.budget = mem.memoryHeaps[heap].size;
+  // Shared blocks are not a power of two either (create_block says why).
+  if ((block_size_ & (block_size_ - 1)) == 0 && block_size_ + alignment_ <= max_allocation_) block_size_ += alignment_;
 }
 
 Allocator::~Allocator() {
@@ -141,6 +143,10 @@ uint32_t Allocator::create_block(VkDeviceSize bytes, const std::string& what) {
   if (uint64_t(live) >= max_allocations_)
     throw OutOfDeviceMemory("device out of memory: " + what + " needs a new allocation, but " + std::to_string(live) +
                             " are live, the device's maxMemoryAllocationCount");
+  // Never a power of two: llvmpipe keys compiled shaders on whether the buffer under a texel
+  // view has a power-of-two size, so 64 MiB blocks beside odd-sized dedicated ones would compile
+  // every pipeline twice per texel binding (Recorder::dispatch says more).
+  if ((bytes & (bytes - 1)) == 0 && bytes + alignment_ <= max_allocation_) bytes += alignment_;
   auto b = std::make_unique<Block>();
   b->size = bytes;
   VkMemoryAllocateInfo ai{VK_STRUCTURE_TYPE_MEMORY_ALLOCATE_INFO};
@@ -181,7 +187,7 @@ uint32_t Allocator::create_block(VkDeviceSize bytes, const std::string& what) {
 
 Buffer Allocator::allocate(VkDeviceSize bytes, const std::string& what) {
   if (bytes == 0) bytes = 1;  // a zero-sized tensor still gets a valid, bindable range
-  const VkDeviceSize need = align_up(bytes, alignment_);
+  const VkDeviceSize need = align_up(bytes + kTexelViewSlack, alignment_);
   uint32_t block = UINT32_MAX;
   VkDeviceSize offset = 0;
   if (need >= dedicated_from_) {

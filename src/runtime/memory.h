@@ -22,6 +22,11 @@ namespace vge {
 
 class Allocator;
 
+// Every allocation ends at least this many bytes before the next one (or its block's end), so a
+// texel view may reach this far past a tensor's last byte (Recorder::dispatch: llvmpipe's shader
+// variant key, see there). Shaders never read it: their indices stay inside their tensors.
+inline constexpr VkDeviceSize kTexelViewSlack = 256;
+
 // A non-owning view of a buffer range: what a descriptor binds.
 struct BufferSpan {
   VkBuffer buffer = VK_NULL_HANDLE;

@@ -131,6 +131,15 @@ void Recorder::dispatch_raw(const Kernel& k, std::initializer_list<Binding> bind
       vi.format = b.texel_format;
       vi.offset = b.span.offset;
       vi.range = b.span.size;
+      // llvmpipe (Mesa) compiles a shader once per combination of static sampler state of its
+      // texel views, and for buffer views part of that state is bits 8..15 of the byte range
+      // (`u.tex.last_level`, a union with `u.buf.size`): views of every size would compile each
+      // pipeline up to twice per texel binding, 10-20 s apiece for the big GEMM tiles. Keeping
+      // those bits non-zero makes it once. The allocator leaves kTexelViewSlack bytes after
+      // every tensor, so the longer view stays inside the buffer; shaders never index into it.
+      if (((vi.range >> 8) & 0xff) == 0 &&
+          (vi.range + kTexelViewSlack) / texel_format_bytes(b.texel_format) <= ctx_.caps().max_texel_buffer_elements)
+        vi.range += kTexelViewSlack;
       VGE_VK_CHECK(vkCreateBufferView(ctx_.device(), &vi, nullptr, &views[i]));
       views_.push_back(views[i]);
       w.descriptorType = VK_DESCRIPTOR_TYPE_UNIFORM_TEXEL_BUFFER;
