@@ -8,6 +8,7 @@ add_executable(vggt-edge
   bench_conv.cpp
   bench_model.cpp
   bench_embed.cpp
+  bench_reference.cpp  # the benches' CPU references (OpenBLAS, OpenMP, host ISA)
   cmd_selfcheck.cpp
   # --- evaluation issue ---
   cmd_eval.cpp
@@ -36,3 +37,5 @@ target_sources(vggt-edge PRIVATE cmd_reconstruct.cpp cmd_demo.cpp)
 target_link_libraries(vggt-edge PRIVATE vge_pipeline)
 # The sample sequence `vggt-edge demo` runs on by default (data/demo/, shipped in the repository).
 target_compile_definitions(vggt-edge PRIVATE VGGT_EDGE_DEMO_DATA="${PROJECT_SOURCE_DIR}/data/demo/tum_fr3_office_sg17")
+# `bench embed --reference` finds tools/reference/official_dino.py beside build/, else here.
+target_compile_definitions(vggt-edge PRIVATE VGGT_EDGE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

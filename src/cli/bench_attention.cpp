@@ -1,7 +1,6 @@
 // `vggt-edge bench attention`: the fused flash-style kernel vs a materialised
-// softmax(QKᵀ)V with Eigen on all cores, on VGGT's shapes (1374 tokens per 518²
+// softmax(QKᵀ)V on all cores (OpenBLAS + OpenMP, cli/bench_reference.h), on VGGT's shapes (1374 tokens per 518²
 // frame; global attention over S frames = one batch of S*1374 tokens).
-#include <Eigen/Core>
 #include <cmath>
 #include <cstdio>
 #include <iostream>
@@ -9,6 +8,7 @@
 #include <nlohmann/json.hpp>
 #include <thread>
 
+#include "cli/bench_reference.h"
 #include "cli/bench_util.h"
 #include "cli/commands.h"
 #include "ops/attention.h"
@@ -18,8 +18,6 @@ namespace vge::cli {
 
 namespace {
 
-using RowMajor = Eigen::Matrix<float, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
-
 struct AttnArgs {
   int64_t tokens = 1374, heads = 16, dim = 64, batches = 1;
   int repeat = 3;
@@ -27,8 +25,6 @@ struct AttnArgs {
 };
 
 void bench_attention(const AttnArgs& a) {
-  const int threads = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
-  Eigen::setNbThreads(threads);
   const int64_t C = a.heads * a.dim, N = a.tokens, B = a.batches;
   auto qkv = random_floats(size_t(B * N * 3 * C), 7);
   Context ctx;
@@ -43,45 +39,30 @@ void bench_attention(const AttnArgs& a) {
   const double flops = 4.0 * B * a.heads * double(N) * N * a.dim;
   const double t_wall = dev.wall_s, t_gpu = dev.gpu_s;
 
-  // Eigen reference: per (batch, head) S = Q·Kᵀ·scale (N×N materialised), row softmax, S·V.
-  const float scale = 1.0f / std::sqrt(float(a.dim));
-  RowMajor Q(N, a.dim), K(N, a.dim), V(N, a.dim), S(N, N), O(N, a.dim);
-  auto ref_once = [&] {
-    for (int64_t b = 0; b < B; ++b)
-      for (int64_t h = 0; h < a.heads; ++h) {
-        for (int64_t n = 0; n < N; ++n) {
-          const float* row = qkv.data() + (b * N + n) * 3 * C + h * a.dim;
-          Q.row(n) = Eigen::Map<const Eigen::RowVectorXf>(row, a.dim);
-          K.row(n) = Eigen::Map<const Eigen::RowVectorXf>(row + C, a.dim);
-          V.row(n) = Eigen::Map<const Eigen::RowVectorXf>(row + 2 * C, a.dim);
-        }
-        S.noalias() = (Q * scale) * K.transpose();
-        S = (S.colwise() - S.rowwise().maxCoeff()).array().exp();
-        S.array().colwise() /= S.rowwise().sum().array();
-        O.noalias() = S * V;
-      }
-  };
+  // The reference: per (batch, head) S = Q·Kᵀ·scale (N×N materialised), row softmax, S·V, as
+  // PyTorch's explicit attention does (cli/bench_reference.h: OpenBLAS + OpenMP, host ISA).
+  const CpuReferenceInfo ref_info = cpu_reference_info();
+  std::vector<float> ref_out(size_t(B * N * C));
+  auto ref_once = [&] { reference_attention(qkv.data(), B, N, a.heads, a.dim, ref_out.data()); };
   ref_once();
   std::vector<double> ref;
   for (int i = 0; i < a.repeat; ++i) ref.push_back(time_s(ref_once));
   const double t_ref = median(ref);
 
-  // Check the last (batch, head) the reference computed against the kernel.
   auto oh = o.to_host(ctx);
   double max_err = 0, max_ref = 0;
-  for (int64_t n = 0; n < N; ++n)
-    for (int64_t e = 0; e < a.dim; ++e) {
-      const float got = oh[((B - 1) * N + n) * C + (a.heads - 1) * a.dim + e];
-      max_err = std::max(max_err, double(std::fabs(got - O(n, e))));
-      max_ref = std::max(max_ref, double(std::fabs(O(n, e))));
-    }
+  for (size_t i = 0; i < ref_out.size(); ++i) {
+    max_err = std::max(max_err, double(std::fabs(oh[i] - ref_out[i])));
+    max_ref = std::max(max_ref, double(std::fabs(ref_out[i])));
+  }
   const double gflops = flops / t_wall * 1e-9, ref_gflops = flops / t_ref * 1e-9;
   // Memory: the kernel's working set is O(N·d); the reference holds N×N scores.
   const double kernel_bytes = 4.0 * B * N * 4 * C, ref_scores_bytes = 4.0 * N * N;
   nlohmann::json out{{"op", "attention"}, {"batches", B}, {"tokens", N}, {"heads", a.heads}, {"head_dim", a.dim},
                      {"device", ctx.caps().name}, {"ms", t_wall * 1e3}, {"gflops", gflops},
                      {"gpu_ms", t_gpu * 1e3}, {"gb_per_s", kernel_bytes / t_wall * 1e-9},
-                     {"reference", "eigen-materialised"}, {"reference_threads", threads},
+                     {"reference", "openblas-materialised"}, {"reference_threads", ref_info.threads},
+                     {"reference_isa", ref_info.isa}, {"reference_blas", ref_info.blas},
                      {"reference_ms", t_ref * 1e3}, {"reference_gflops", ref_gflops}, {"ratio", gflops / ref_gflops},
                      {"reference_score_bytes", ref_scores_bytes}, {"max_rel_err", max_ref > 0 ? max_err / max_ref : max_err}};
   if (a.json) {
@@ -91,16 +72,16 @@ void bench_attention(const AttnArgs& a) {
   std::printf("attention %lld batch x %lld heads x %lld tokens x d%lld on %s, median of %d\n", (long long)B,
               (long long)a.heads, (long long)N, (long long)a.dim, ctx.caps().name.c_str(), a.repeat);
   std::printf("  vulkan : %9.2f ms  %7.2f GFLOP/s  (GPU timestamps %.2f ms), O(N·d) memory\n", t_wall * 1e3, gflops, t_gpu * 1e3);
-  std::printf("  eigen  : %9.2f ms  %7.2f GFLOP/s  (%d threads, %s of scores per head)\n", t_ref * 1e3, ref_gflops,
-              threads, format_bytes(uint64_t(ref_scores_bytes)).c_str());
-  std::printf("  ratio  : %.3f of Eigen   max rel err %.2e\n", gflops / ref_gflops, out["max_rel_err"].get<double>());
+  std::printf("  cpu ref: %9.2f ms  %7.2f GFLOP/s  (%s; %s of scores per head)\n", t_ref * 1e3, ref_gflops,
+              ref_info.text().c_str(), format_bytes(uint64_t(ref_scores_bytes)).c_str());
+  std::printf("  ratio  : %.3f of the CPU reference   max rel err %.2e\n", gflops / ref_gflops, out["max_rel_err"].get<double>());
 }
 
 }  // namespace
 
 void add_bench_attention(CLI::App* bench) {
   auto a = std::make_shared<AttnArgs>();
-  auto* cmd = bench->add_subcommand("attention", "fused softmax(QKᵀ)V vs materialised Eigen");
+  auto* cmd = bench->add_subcommand("attention", "fused softmax(QKᵀ)V vs a materialised OpenBLAS reference");
   cmd->add_option("--tokens", a->tokens, "tokens per batch (1374 = one 518x518 frame; S*1374 = global)")->check(CLI::PositiveNumber);
   cmd->add_option("--heads", a->heads, "heads")->check(CLI::PositiveNumber);
   cmd->add_option("--dim", a->dim, "head dim (multiple of 4)")->check(CLI::PositiveNumber);

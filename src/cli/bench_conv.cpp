@@ -2,7 +2,6 @@
 // convolution on all CPU cores with Eigen (im2col into a matrix, then one GEMM — how CPU
 // frameworks lower a 3×3 conv), on the real graph's shapes. Defaults: a refinenet residual conv
 // unit of VGGT-1B at 518×392 (3×3, 256 → 256 channels on the 4× patch grid, 148×112).
-#include <Eigen/Core>
 #include <cmath>
 #include <cstdio>
 #include <iostream>
@@ -10,6 +9,7 @@
 #include <nlohmann/json.hpp>
 #include <thread>
 
+#include "cli/bench_reference.h"
 #include "cli/bench_util.h"
 #include "cli/commands.h"
 #include "ops/conv2d.h"
@@ -21,8 +21,6 @@ namespace vge::cli {
 
 namespace {
 
-using RowMajor = Eigen::Matrix<float, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
-
 struct ConvArgs {
   int64_t frames = 1, h = 148, w = 112, c = 256, oc = 256, k = 3, stride = 1, pad = 1;
   int repeat = 3;
@@ -30,8 +28,6 @@ struct ConvArgs {
 };
 
 void bench_conv(const ConvArgs& a) {
-  const int threads = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
-  Eigen::setNbThreads(threads);
   const int64_t OH = (a.h + 2 * a.pad - a.k) / a.stride + 1, OW = (a.w + 2 * a.pad - a.k) / a.stride + 1;
   if (OH <= 0 || OW <= 0) throw Error("bench conv: the kernel does not fit the padded input");
   const int64_t rows = a.frames * OH * OW, K = a.k * a.k * a.c;
@@ -53,28 +49,12 @@ void bench_conv(const ConvArgs& a) {
   };
   const DeviceTimes dev = time_on_device(rec, a.repeat, once);
 
-  // Eigen: im2col [rows, K] in the same column order, then col · Wᵀ + b.
-  const Eigen::Map<const RowMajor> W(wg.data(), a.oc, K);
-  const Eigen::Map<const Eigen::RowVectorXf> B(b.data(), a.oc);
-  RowMajor col(rows, K), Y(rows, a.oc);
+  // The reference: im2col [rows, K] in the same column order, then col · Wᵀ + b (how CPU
+  // frameworks run a conv; cli/bench_reference.h: OpenBLAS + OpenMP, host ISA).
+  const CpuReferenceInfo ref_info = cpu_reference_info();
+  std::vector<float> Y(size_t(rows * a.oc));
   auto ref_once = [&] {
-    for (int64_t f = 0; f < a.frames; ++f)
-      for (int64_t oy = 0; oy < OH; ++oy)
-        for (int64_t ox = 0; ox < OW; ++ox) {
-          float* dst = col.data() + ((f * OH + oy) * OW + ox) * K;
-          for (int64_t ky = 0; ky < a.k; ++ky)
-            for (int64_t kx = 0; kx < a.k; ++kx, dst += a.c) {
-              const int64_t iy = oy * a.stride - a.pad + ky, ix = ox * a.stride - a.pad + kx;
-              if (iy < 0 || ix < 0 || iy >= a.h || ix >= a.w) {
-                std::fill(dst, dst + a.c, 0.f);
-              } else {
-                const float* src = x.data() + ((f * a.h + iy) * a.w + ix) * a.c;
-                std::copy(src, src + a.c, dst);
-              }
-            }
-        }
-    Y.noalias() = col * W.transpose();
-    Y.rowwise() += B;
+    reference_conv_nhwc(x.data(), a.frames, a.h, a.w, a.c, wg.data(), b.data(), a.oc, a.k, a.stride, a.pad, Y.data());
   };
   ref_once();
   std::vector<double> ref;
@@ -83,8 +63,8 @@ void bench_conv(const ConvArgs& a) {
   const auto got = ty.to_host(ctx);
   double max_err = 0, max_ref = 0;
   for (int64_t i = 0; i < rows * a.oc; ++i) {
-    max_err = std::max(max_err, double(std::fabs(got[size_t(i)] - Y.data()[i])));
-    max_ref = std::max(max_ref, double(std::fabs(Y.data()[i])));
+    max_err = std::max(max_err, double(std::fabs(got[size_t(i)] - Y[size_t(i)])));
+    max_ref = std::max(max_ref, double(std::fabs(Y[size_t(i)])));
   }
   const double flops = 2.0 * double(rows) * double(K) * double(a.oc);
   const double t_wall = dev.wall_s, t_gpu = dev.gpu_s, t_ref = median(ref);
@@ -98,7 +78,8 @@ void bench_conv(const ConvArgs& a) {
                      {"pad", a.pad},          {"device", ctx.caps().name},
                      {"ms", t_wall * 1e3},    {"gpu_ms", t_gpu * 1e3},
                      {"gflops", gflops},      {"gb_per_s", bytes / t_wall * 1e-9},
-                     {"reference", "eigen-im2col-gemm"}, {"reference_threads", threads},
+                     {"reference", "openblas-im2col-gemm"}, {"reference_threads", ref_info.threads},
+                     {"reference_isa", ref_info.isa}, {"reference_blas", ref_info.blas},
                      {"reference_ms", t_ref * 1e3}, {"reference_gflops", ref_gflops},
                      {"ratio", gflops / ref_gflops}, {"max_rel_err", max_ref > 0 ? max_err / max_ref : max_err}};
   if (a.json) {
@@ -110,8 +91,8 @@ void bench_conv(const ConvArgs& a) {
               (long long)a.k, (long long)a.stride, (long long)a.pad, ctx.caps().name.c_str(), a.repeat);
   std::printf("  vulkan : %9.2f ms  %7.2f GFLOP/s  (GPU timestamps %.2f ms; im2col + GEMM)\n", t_wall * 1e3, gflops,
               t_gpu * 1e3);
-  std::printf("  eigen  : %9.2f ms  %7.2f GFLOP/s  (%d threads, im2col + GEMM)\n", t_ref * 1e3, ref_gflops, threads);
-  std::printf("  ratio  : %.3f of Eigen   max rel err %.2e\n", gflops / ref_gflops, out["max_rel_err"].get<double>());
+  std::printf("  cpu ref: %9.2f ms  %7.2f GFLOP/s  (im2col + GEMM; %s)\n", t_ref * 1e3, ref_gflops, ref_info.text().c_str());
+  std::printf("  ratio  : %.3f of the CPU reference   max rel err %.2e\n", gflops / ref_gflops, out["max_rel_err"].get<double>());
 }
 
 }  // namespace

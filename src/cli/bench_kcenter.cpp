@@ -8,6 +8,7 @@
 #include <memory>
 #include <nlohmann/json.hpp>
 
+#include "cli/bench_reference.h"
 #include "cli/bench_util.h"
 #include "cli/commands.h"
 #include "ops/kcenter.h"
@@ -52,10 +53,13 @@ void bench_kcenter(const KCenterArgs& a) {
   // Upload included, for the end-to-end figure a caller pays once per selection.
   const double upload_s = time_s([&] { x.upload(ctx, e.data.data(), e.data.size() * 4); });
 
-  select::KCenterResult ref;
+  // Correctness against the product's reference (double); speed against what a user would run
+  // (fp32 on every core, host ISA: cli/bench_reference.h).
+  const select::KCenterResult ref = select::farthest_first_cpu(e, 0, a.k);
+  const CpuReferenceInfo ref_info = cpu_reference_info();
   std::vector<double> cpu;
-  for (int i = 0; i < std::max(1, a.repeat / 3); ++i)
-    cpu.push_back(time_s([&] { ref = select::farthest_first_cpu(e, 0, a.k); }));
+  for (int i = 0; i < a.repeat; ++i)
+    cpu.push_back(time_s([&] { (void)reference_farthest_first(e.data.data(), a.n, a.dim, 0, a.k); }));
   const bool same = ref.order == got.order;
   const double t = median(wall), t_gpu = median(gpu), t_cpu = median(cpu);
 
@@ -67,7 +71,8 @@ void bench_kcenter(const KCenterArgs& a) {
                      {"ms", t * 1e3},
                      {"gpu_ms", t_gpu * 1e3},
                      {"upload_ms", upload_s * 1e3},
-                     {"reference", "select::farthest_first_cpu (double, 1 thread)"},
+                     {"reference", "fp32 farthest-first, OpenMP"}, {"reference_threads", ref_info.threads},
+                     {"reference_isa", ref_info.isa}, {"correctness_reference", "select::farthest_first_cpu (double)"},
                      {"reference_ms", t_cpu * 1e3},
                      {"speedup", t_cpu / t},
                      {"same_centres", same},
@@ -80,7 +85,8 @@ void bench_kcenter(const KCenterArgs& a) {
                 (long long)a.n, (long long)a.dim, ctx.caps().name.c_str(), a.repeat);
     std::printf("  vulkan : %8.2f ms  (GPU timestamps %.2f ms, %lld dispatches in one submission; upload %.2f ms)\n",
                 t * 1e3, t_gpu * 1e3, (long long)a.k + 1, upload_s * 1e3);
-    std::printf("  cpu ref: %8.2f ms  (double, 1 thread)   speedup %.1fx\n", t_cpu * 1e3, t_cpu / t);
+    std::printf("  cpu ref: %8.2f ms  (fp32, %s, %d OpenMP threads)   speedup %.2fx\n", t_cpu * 1e3,
+                ref_info.isa.c_str(), ref_info.threads, t_cpu / t);
     std::printf("  centres %s, radius %.6f (cpu %.6f)\n", same ? "identical" : "DIFFER", got.radius, ref.radius);
   }
   if (!same) throw Error("bench kcenter: the GPU chose other centres than the CPU reference");

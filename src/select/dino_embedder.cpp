@@ -22,11 +22,15 @@ DinoEmbedder::DinoEmbedder(const std::filesystem::path& weights, const model::Vg
   if (!file->contains(std::string(kPrefix) + ".cls_token"))
     throw Error(weights.string() + ": no " + kPrefix + ".* tensors (a VGGT checkpoint is needed for DINOv2 embeddings)");
   weights_ = std::make_unique<model::Weights>(ctx_, file);
-  // Only DINO runs here: keep its weights resident when they fit (frames come in batches).
+  // Only DINO runs here: keep its weights resident when they fit (frames come in batches, and
+  // streaming re-reads and re-prepares every weight for every batch: 2x the time per frame for
+  // DINOv2-L in fp32 at 224 px, measured). A batch's activations are tens of MB (8 frames of
+  // 261 tokens at 224 px, ~200 MB at 518 px): 512 MiB of the budget are left to them.
   uint64_t dino_bytes = 0;
   for (const auto& n : file->names())
     if (n.rfind(kPrefix, 0) == 0) dino_bytes += uint64_t(file->info(n).numel()) * 4;
-  weights_->set_streaming(dino_bytes > ctx_.allocator().stats().budget / 2);
+  const uint64_t budget = ctx_.allocator().stats().budget, reserve = 512ull << 20;
+  weights_->set_streaming(dino_bytes + reserve > budget);
   dino_ = std::make_unique<model::DinoVisionTransformer>(*weights_, kPrefix, cfg.dino);
 }
 

@@ -41,6 +41,7 @@ def main():
     import numpy as np
     import torch
     from st_io import load_file
+    from vggt.layers.attention import Attention
     from vggt.layers.vision_transformer import vit_large
 
     torch.set_num_threads(a.threads)
@@ -57,6 +58,11 @@ def main():
     missing = [m for m in missing if m != "mask_token"]
     if missing:
         sys.exit(f"{a.weights}: missing {len(missing)} DINOv2 tensors, e.g. {missing[:3]}")
+
+    if not hasattr(torch.nn.functional, "scaled_dot_product_attention"):  # torch < 2: the official explicit path
+        for m in model.modules():
+            if isinstance(m, Attention):
+                m.fused_attn = False
 
     rng = np.random.default_rng(0)
     images = torch.from_numpy(rng.random((a.frames, 3, a.res, a.res)).astype(np.float32))

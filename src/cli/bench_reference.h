@@ -1,0 +1,39 @@
+#pragma once
+// The CPU references of `bench attention|conv|kcenter`: what a user would run on this CPU, not a
+// strawman. Matrix products go through OpenBLAS (kernels chosen at run time for this CPU, all its
+// threads); the loops around them (gathers, softmax, im2col, distances) run on every core with
+// OpenMP and are compiled for the host's instruction set by function multiversioning
+// (target_clones: AVX-512, AVX2 or baseline, chosen when the program loads), so the portable
+// product binary still measures against a native reference.
+#include <cstdint>
+#include <string>
+#include <vector>
+
+namespace vge::cli {
+
+struct CpuReferenceInfo {
+  std::string isa;      // widest vector ISA the loops run with: "avx512f", "avx2" or "baseline x86-64"
+  int threads = 1;      // OpenMP threads of the loops (OpenBLAS uses as many)
+  std::string blas;     // "OpenBLAS <core>"
+  std::string text() const;  // one line for the benches' output
+};
+CpuReferenceInfo cpu_reference_info();
+
+// softmax(Q·Kᵀ/√d)·V per (batch, head) of a fused [B, N, 3·heads·dim] QKV, scores materialised per
+// head as PyTorch's explicit path does; out [B, N, heads·dim].
+void reference_attention(const float* qkv, int64_t B, int64_t N, int64_t heads, int64_t dim, float* out);
+
+// NHWC conv: im2col into [F·OH·OW, k·k·C] (column order ky, kx, c), then col · Wᵀ + b with
+// W [OC, k·k·C]. out [F, OH, OW, OC].
+void reference_conv_nhwc(const float* x, int64_t F, int64_t H, int64_t W, int64_t C, const float* w, const float* b,
+                         int64_t OC, int64_t k, int64_t stride, int64_t pad, float* out);
+
+// Farthest-first traversal from `first` over [n, dim] rows in fp32 (the product's reference in
+// double is select::farthest_first_cpu): the centres in order and the covering radius.
+struct FarthestFirstResult {
+  std::vector<int64_t> order;
+  double radius = 0;
+};
+FarthestFirstResult reference_farthest_first(const float* x, int64_t n, int64_t dim, int64_t first, int64_t k);
+
+}  // namespace vge::cli
