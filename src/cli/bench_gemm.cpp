@@ -1,5 +1,5 @@
 // `vggt-edge bench gemm`: Y = X·Ŵᵀ + b (nn.Linear) with weights in fp32 / fp16 / int8 / int4 on
-// the device, and in the same run the fp32 product on all CPU cores with Eigen and OpenBLAS
+// the device, and in the same run the fp32 product on all CPU cores with OpenBLAS (the reference)
 // sgemm (the CPU ceiling of LAVAPIPE_NOTES), with the ratios. The kernel is checked against
 // the product with its own (dequantised) weights; the quantisation error against fp32 is
 // reported next to it. `--activations f16`: X, Y and R in fp16 storage (fp32 accumulation); the
@@ -14,6 +14,7 @@
 #include <nlohmann/json.hpp>
 #include <thread>
 
+#include "cli/bench_reference.h"
 #include "cli/bench_util.h"
 #include "cli/commands.h"
 #include "ops/gemm.h"
@@ -100,6 +101,7 @@ void bench_gemm(const GemmArgs& a) {
   const DType act = a.activations == "f16" ? DType::F16 : DType::F32;
   const int threads = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
   Eigen::setNbThreads(threads);
+  const CpuReferenceInfo ref_info = cpu_reference_info();
   auto xh = random_floats(size_t(a.m * a.k), 1), wh = random_floats(size_t(a.n * a.k), 2),
        bh = random_floats(size_t(a.n), 3), gh = random_floats(size_t(a.n), 4), rh = random_floats(size_t(a.m * a.n), 5);
 
@@ -129,7 +131,8 @@ void bench_gemm(const GemmArgs& a) {
                        double(w.view.device_bytes());
   const double t_wall = dev.wall_s, t_gpu = dev.gpu_s;
 
-  // Eigen on the CPU, all cores: the fp32 product, same layout (the speed reference).
+  // Eigen: the fp32 product for the agreement checks below (not timed: Eigen here is built for
+  // baseline x86-64, slower than what a user would run; the speed reference is OpenBLAS).
   Eigen::Map<const RowMajor> X(xh.data(), a.m, a.k), W(wh.data(), a.n, a.k);
   Eigen::Map<const Eigen::RowVectorXf> B(bh.data(), a.n);
   RowMajor Y(a.m, a.n);
@@ -138,11 +141,8 @@ void bench_gemm(const GemmArgs& a) {
     if (a.bias) Y.rowwise() += B;
   };
   ref_once();
-  std::vector<double> ref;
-  for (int i = 0; i < a.repeat; ++i) ref.push_back(time_s(ref_once));
-  const double t_ref = median(ref);
 
-  // OpenBLAS sgemm (runtime-dispatched kernels for this CPU): the CPU ceiling.
+  // OpenBLAS sgemm (kernels chosen at run time for this CPU, all its threads): the reference.
   std::vector<float> yb(size_t(a.m * a.n));
   auto blas_once = [&] {
     cblas_sgemm(CblasRowMajor, CblasNoTrans, CblasTrans, int(a.m), int(a.n), int(a.k), 1.0f, xh.data(), int(a.k),
@@ -184,7 +184,7 @@ void bench_gemm(const GemmArgs& a) {
     q_ss += double(Yf.data()[i]) * Yf.data()[i];
   }
 
-  const double gflops = flops / t_wall * 1e-9, ref_gflops = flops / t_ref * 1e-9, blas_gflops = flops / t_blas * 1e-9;
+  const double gflops = flops / t_wall * 1e-9, blas_gflops = flops / t_blas * 1e-9;
   nlohmann::json out{
       {"op", "gemm"},
       {"m", a.m}, {"n", a.n}, {"k", a.k},
@@ -207,11 +207,12 @@ void bench_gemm(const GemmArgs& a) {
       {"gbps", bytes / t_wall * 1e-9},
       {"gpu_ms", t_gpu * 1e3},
       {"gpu_gflops", t_gpu > 0 ? flops / t_gpu * 1e-9 : 0.0},
-      {"reference", "eigen"},
-      {"reference_threads", threads},
-      {"reference_ms", t_ref * 1e3},
-      {"reference_gflops", ref_gflops},
-      {"ratio", gflops / ref_gflops},
+      {"reference", "openblas sgemm (" + ref_info.blas + ")"},
+      {"reference_threads", ref_info.threads},
+      {"reference_isa", ref_info.isa},
+      {"reference_ms", t_blas * 1e3},
+      {"reference_gflops", blas_gflops},
+      {"ratio", gflops / blas_gflops},
       {"openblas_gflops", blas_gflops},
       {"ratio_openblas", gflops / blas_gflops},
       {"max_rel_err", max_ref > 0 ? max_err / max_ref : max_err},
@@ -228,10 +229,10 @@ void bench_gemm(const GemmArgs& a) {
               out["tile"].get<std::string>().c_str(), a.repeat);
   std::printf("  vulkan : %9.2f ms  %7.2f GFLOP/s  %6.2f GB/s  (GPU timestamps %.2f ms)\n", t_wall * 1e3, gflops,
               bytes / t_wall * 1e-9, t_gpu * 1e3);
-  std::printf("  eigen  : %9.2f ms  %7.2f GFLOP/s  (%d threads, fp32)\n", t_ref * 1e3, ref_gflops, threads);
-  std::printf("  openblas:%9.2f ms  %7.2f GFLOP/s  (sgemm fp32, no bias)\n", t_blas * 1e3, blas_gflops);
-  std::printf("  ratio  : %.3f of Eigen, %.3f of OpenBLAS   max rel err %.2e (vs own weights), rel RMSE %.2e vs fp32\n",
-              gflops / ref_gflops, gflops / blas_gflops, out["max_rel_err"].get<double>(),
+  std::printf("  openblas:%9.2f ms  %7.2f GFLOP/s  (sgemm fp32, no bias; %s)\n", t_blas * 1e3, blas_gflops,
+              ref_info.blas.c_str());
+  std::printf("  ratio  : %.3f of OpenBLAS   max rel err %.2e (vs own weights), rel RMSE %.2e vs fp32\n",
+              gflops / blas_gflops, out["max_rel_err"].get<double>(),
               out["quant_rel_rmse_vs_f32"].get<double>());
 }
 
@@ -239,7 +240,7 @@ void bench_gemm(const GemmArgs& a) {
 
 void add_bench_gemm(CLI::App* bench) {
   auto g = std::make_shared<GemmArgs>();
-  auto* gemm = bench->add_subcommand("gemm", "Y = X·Wᵀ + b (nn.Linear), fp32/fp16/int8/int4 weights, vs Eigen and OpenBLAS");
+  auto* gemm = bench->add_subcommand("gemm", "Y = X·Wᵀ + b (nn.Linear), fp32/fp16/int8/int4 weights, vs OpenBLAS");
   gemm->add_option("--m", g->m, "rows of X (tokens)")->check(CLI::PositiveNumber);
   gemm->add_option("--n", g->n, "output features")->check(CLI::PositiveNumber);
   gemm->add_option("--k", g->k, "input features")->check(CLI::PositiveNumber);

@@ -142,7 +142,9 @@ void add_reconstruct_command(CLI::App& app) {
       ->capture_default_str();
   cmd->add_flag("--strict", a->strict, "an unreadable frame is an error (default: skipped with a warning)");
   cmd->add_option("--embedding", a->embedding,
-                  "selection embedding: dino (the checkpoint's own DINOv2 patch embed) | weightfree (no model, fast)")
+                  "selection embedding (kcenter, kmeans, online-kcenter; uniform and random need none): dino (the "
+                  "checkpoint's own DINOv2-L: ~4.3 s per frame at 224 px on a 2-core CPU under lavapipe, 1.7x the "
+                  "official PyTorch; `bench embed`) | weightfree (no model: milliseconds per frame)")
       ->capture_default_str();
   cmd->add_option("--pooling", a->pooling, "dino: cls (CLS token) | mean (mean of patch tokens)")->capture_default_str();
   cmd->add_option("--embed-res", a->embed_res, "dino: short side frames are resized to (224 or 518)")->capture_default_str();
