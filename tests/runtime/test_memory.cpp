@@ -3,6 +3,7 @@
 // through staging buffers with VGGT_EDGE_FORCE_STAGING=1, as on a discrete GPU).
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cstdlib>
 #include <memory>
 
@@ -24,6 +25,26 @@ TEST(Memory, SmallTensorsShareOneBlock) {
   EXPECT_EQ(x.span().offset % a.alignment(), 0u);
   EXPECT_EQ(y.span().offset % a.alignment(), 0u);
   EXPECT_NE(x.span().offset, y.span().offset);
+}
+
+// llvmpipe compiles a pipeline once per static state of its texel views, part of which is whether
+// the buffer under a view has a power-of-two size and bits 8..15 of the view's byte range
+// (Recorder::dispatch). The allocator keeps the first constant (no block is a power of two) and
+// leaves kTexelViewSlack bytes after every tensor so the recorder can keep the second non-zero.
+TEST(Memory, KeepsTexelViewStateConstantForLlvmpipe) {
+  Context& ctx = context();
+  Allocator& a = ctx.allocator();
+  auto pow2 = [](uint64_t v) { return v != 0 && (v & (v - 1)) == 0; };
+  EXPECT_FALSE(pow2(a.block_size())) << a.block_size();
+  const uint64_t before = a.stats().reserved;
+  Buffer dedicated = a.allocate(32ull << 20, "dedicated");  // a power of two, past the shared-block size
+  const uint64_t grown = a.stats().reserved - before;
+  EXPECT_GE(grown, (32ull << 20) + kTexelViewSlack);
+  EXPECT_FALSE(pow2(grown)) << grown;
+  Buffer x = a.allocate(4096, "x"), y = a.allocate(4096, "y");
+  ASSERT_EQ(x.span().buffer, y.span().buffer);
+  const VkDeviceSize lo = std::min(x.span().offset, y.span().offset), hi = std::max(x.span().offset, y.span().offset);
+  EXPECT_GE(hi - lo, 4096 + kTexelViewSlack);
 }
 
 TEST(Memory, FreedRangesCoalesceAndAreReused) {
