@@ -41,6 +41,14 @@ TEST(ReconstructCli, JsonSummaryOnStdout) {
   ASSERT_EQ(wf.rc, 0) << wf.err;
   std::ifstream sel_wf(tmp / "out_wf" / "selection.json");
   EXPECT_NE(nlohmann::json::parse(sel_wf).dump().find("weightfree"), std::string::npos);
+  // uniform and random never use the embedding: no DINOv2 pass for them, even with weights.
+  const auto uni = run_cli(tmp, "reconstruct '" + kFrames.string() + "' " + tiny_args() + " --frames 2 --select uniform --out '" +
+                                    (tmp / "out_uni").string() + "' --json");
+  ASSERT_EQ(uni.rc, 0) << uni.err;
+  std::ifstream sel_uni(tmp / "out_uni" / "selection.json");
+  const auto selection_uni = nlohmann::json::parse(sel_uni);
+  EXPECT_EQ(selection_uni["embedding"].get<std::string>().rfind("weightfree", 0), 0u) << selection_uni.dump();
+  EXPECT_EQ(selection_uni["strategy"], "uniform");
 }
 
 TEST(ReconstructCli, NoWeightsSaysHowToGetThem) {
