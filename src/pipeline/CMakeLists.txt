@@ -9,6 +9,7 @@ add_library(vge_pipeline STATIC
   scene_exports.cpp
   ground_truth_eval.cpp
   vggt_run.cpp
+  first_run_shaders.cpp
   reconstruct.cpp
   subset_cameras.cpp
   demo.cpp)

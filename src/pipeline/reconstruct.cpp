@@ -9,6 +9,7 @@
 #include "io/atomic_file.h"
 #include "model/residency.h"
 #include "model/residency_json.h"
+#include "pipeline/first_run_shaders.h"
 #include "pipeline/ground_truth_eval.h"
 #include "pipeline/staged_output_dir.h"
 #include "pipeline/vggt_run.h"
@@ -123,6 +124,13 @@ ReconstructResult run_stages(const ReconstructOptions& o, const ReconstructCallb
   clock.end(std::to_string(batch.S) + " x " + std::to_string(batch.W) + "x" + std::to_string(batch.H));
 
   clock.begin("inference");
+  // New pipelines are compiled at first use (seconds each on lavapipe): say so while it happens.
+  FirstRunShaders first_run(ctx);
+  auto compiling = [&] {
+    const int n = first_run.new_kernels();
+    return n ? " (first run on this machine: compiling " + std::to_string(n) + " shaders as they are first used)"
+             : std::string();
+  };
   model::VggtOutputs out;
   bool streamed = false;
   model::ResidencyDecision residency;
@@ -130,11 +138,11 @@ ReconstructResult run_stages(const ReconstructOptions& o, const ReconstructCallb
     model::Weights weights(ctx, file);
     // auto: resident only when the weights and this batch's activations fit (a memory-only dry run).
     residency = model::apply_residency(o.residency, weights, cfg, o.heads, batch.S, batch.H, batch.W, o.track_points);
-    if (cb.progress) cb.progress("inference", "weights " + residency.reason);
+    if (cb.progress) cb.progress("inference", "weights " + residency.reason + compiling());
     streamed = weights.streaming();
     ctx.allocator().reset_peak();  // after the dry run: the report's peak is the real run's
     const model::Progress progress = [&](const std::string& stage, int64_t done, int64_t total) {
-      if (cb.progress) cb.progress("inference", stage + " " + std::to_string(done) + "/" + std::to_string(total));
+      if (cb.progress) cb.progress("inference", stage + " " + std::to_string(done) + "/" + std::to_string(total) + compiling());
     };
     // Track queries: a grid over the part of frame 0 that shows the image (not the padding).
     model::QueryPoints queries;
@@ -203,6 +211,10 @@ ReconstructResult run_stages(const ReconstructOptions& o, const ReconstructCallb
       {"timings_s", timings},
       {"memory", {{"peak_device_bytes", mem.peak_in_use}, {"peak_device_reserved_bytes", mem.peak_reserved},
                   {"peak_host_rss_bytes", peak_host_rss_bytes()}}},
+      // Pipelines this device had not compiled in an earlier run (pipeline/first_run_shaders.h):
+      // on lavapipe each costs seconds of LLVM compilation inside the inference time.
+      {"shaders", {{"new_on_this_machine", first_run.new_kernels()}, {"known", first_run.known_kernels()},
+                   {"log", first_run.log_path().string()}}},
       {"files", ex.files},
       {"warnings", warnings},
   };
@@ -210,6 +222,7 @@ ReconstructResult run_stages(const ReconstructOptions& o, const ReconstructCallb
   // Last: report.json is the marker of a finished output folder (StagedOutputDir).
   io::write_file_atomic(stage_dir / "report.json", report.dump(2) + "\n", false);
   dir.commit();
+  first_run.save();  // only a complete run vouches for its pipelines
   return {dir.final_path(), report};
 }
 

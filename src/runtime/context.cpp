@@ -225,7 +225,9 @@ const Kernel& Context::kernel(const KernelSpec& spec) {
   vkDestroyShaderModule(device_, module, nullptr);
   vk_check(r, "vkCreateComputePipelines");
   partial.done = true;
-  return *kernels_.emplace(key, std::move(k)).first->second;
+  const Kernel& built = *kernels_.emplace(key, std::move(k)).first->second;
+  if (kernel_observer_) kernel_observer_(built.spec);
+  return built;
 }
 
 VkCommandBuffer Context::begin_one_shot() {

@@ -5,6 +5,7 @@
 // engine takes a Context&.
 #include <vulkan/vulkan.h>
 
+#include <functional>
 #include <map>
 #include <memory>
 #include <string>
@@ -54,6 +55,9 @@ class Context {
 
   // Built once per spec, then cached.
   const Kernel& kernel(const KernelSpec& spec);
+  // Called with each spec this context builds a pipeline for (not for cached ones); empty: none.
+  // On llvmpipe a new pipeline is compiled at its first dispatch (pipeline/first_run_shaders.h).
+  void set_kernel_observer(std::function<void(const KernelSpec&)> observer) { kernel_observer_ = std::move(observer); }
 
   Buffer allocate(VkDeviceSize bytes, const std::string& what) { return allocator_->allocate(bytes, what); }
   // Host <-> device copies: direct memcpy on host-visible memory, staging otherwise.
@@ -87,6 +91,7 @@ class Context {
   std::map<std::string, std::unique_ptr<Kernel>> kernels_;
   std::vector<bool> enabled_features_;
   KernelOptions kernel_options_;
+  std::function<void(const KernelSpec&)> kernel_observer_;
 };
 
 }  // namespace vge

@@ -51,6 +51,26 @@ TEST(ReconstructCli, JsonSummaryOnStdout) {
   EXPECT_EQ(selection_uni["strategy"], "uniform");
 }
 
+// A first run on a device says it is compiling (lavapipe compiles each new pipeline for seconds at
+// first use) and counts those pipelines in report.json; the next run finds them in the log.
+TEST(ReconstructCli, FirstRunCountsTheShadersItCompiles) {
+  ScratchDir tmp;
+  const std::string env = "XDG_CACHE_HOME='" + (tmp / "cache").string() + "'";
+  auto run_once = [&](const std::string& out) {
+    const auto r = run_cli(tmp, "reconstruct '" + kFrames.string() + "' " + tiny_args() +
+                                    " --frames 2 --embedding weightfree -q --out '" + (tmp / out).string() + "'", env);
+    EXPECT_EQ(r.rc, 0) << r.err;
+    std::ifstream in(tmp / out / "report.json");
+    return nlohmann::json::parse(in)["shaders"];
+  };
+  const auto first = run_once("a"), second = run_once("b");
+  EXPECT_GT(first["new_on_this_machine"].get<int>(), 0) << first.dump();
+  EXPECT_EQ(first["known"], 0);
+  EXPECT_EQ(second["new_on_this_machine"], 0) << second.dump();
+  EXPECT_EQ(second["known"], first["new_on_this_machine"]);
+  EXPECT_EQ(first["log"].get<std::string>().rfind((tmp / "cache" / "vggt-edge").string(), 0), 0u) << first.dump();
+}
+
 TEST(ReconstructCli, NoWeightsSaysHowToGetThem) {
   ScratchDir tmp;
   const auto r = run_cli(tmp, "reconstruct '" + kFrames.string() + "' --out '" + (tmp / "out").string() + "'",

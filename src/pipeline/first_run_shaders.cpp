@@ -1,0 +1,72 @@
+#include "pipeline/first_run_shaders.h"
+
+#include <cstdlib>
+#include <fstream>
+#include <sstream>
+
+#include "io/atomic_file.h"
+#include "runtime/shader_registry.h"
+
+namespace vge::pipeline {
+
+namespace fs = std::filesystem;
+
+namespace {
+
+uint64_t fnv1a(uint64_t h, const void* data, size_t n) {
+  const auto* p = static_cast<const unsigned char*>(data);
+  for (size_t i = 0; i < n; ++i) h = (h ^ p[i]) * 1099511628211ull;
+  return h;
+}
+
+// Same device, same driver build, same shaders: the compiled variants can be reused.
+std::string log_name(const DeviceCaps& caps) {
+  uint64_t h = 1469598103934665603ull;
+  h = fnv1a(h, caps.name.data(), caps.name.size());
+  h = fnv1a(h, caps.driver_info.data(), caps.driver_info.size());
+  for (const auto& s : shaders::all()) h = fnv1a(h, s.words.data(), s.words.size_bytes());
+  std::ostringstream o;
+  o << std::hex << h << ".txt";
+  return o.str();
+}
+
+fs::path cache_root() {
+  const char* xdg = std::getenv("XDG_CACHE_HOME");
+  if (xdg && *xdg && fs::path(xdg).is_absolute()) return fs::path(xdg) / "vggt-edge";
+  const char* home = std::getenv("HOME");
+  return home && *home ? fs::path(home) / ".cache" / "vggt-edge" : fs::path();
+}
+
+}  // namespace
+
+FirstRunShaders::FirstRunShaders(Context& ctx) : ctx_(ctx) {
+  const fs::path root = cache_root();
+  if (!root.empty()) path_ = root / "compiled-kernels" / log_name(ctx.caps());
+  if (!path_.empty()) {
+    std::ifstream in(path_);
+    for (std::string line; std::getline(in, line);)
+      if (!line.empty()) known_.insert(line);
+  }
+  ctx_.set_kernel_observer([this](const KernelSpec& spec) {
+    std::string key = spec.key();
+    if (!known_.count(key)) new_.insert(std::move(key));
+  });
+}
+
+FirstRunShaders::~FirstRunShaders() { ctx_.set_kernel_observer({}); }
+
+void FirstRunShaders::save() const {
+  if (path_.empty() || new_.empty()) return;
+  try {
+    std::error_code ec;
+    fs::create_directories(path_.parent_path(), ec);
+    std::string text;
+    for (const auto& k : known_) text += k + "\n";
+    for (const auto& k : new_) text += k + "\n";
+    io::write_file_atomic(path_, text, true);
+  } catch (const std::exception&) {
+    // A cache: the next run only loses the message.
+  }
+}
+
+}  // namespace vge::pipeline
