@@ -1,10 +1,10 @@
 #include "pipeline/first_run_shaders.h"
 
-#include <cstdlib>
 #include <fstream>
 #include <sstream>
 
 #include "io/atomic_file.h"
+#include "pipeline/weights_locator.h"
 #include "runtime/shader_registry.h"
 
 namespace vge::pipeline {
@@ -30,17 +30,10 @@ std::string log_name(const DeviceCaps& caps) {
   return o.str();
 }
 
-fs::path cache_root() {
-  const char* xdg = std::getenv("XDG_CACHE_HOME");
-  if (xdg && *xdg && fs::path(xdg).is_absolute()) return fs::path(xdg) / "vggt-edge";
-  const char* home = std::getenv("HOME");
-  return home && *home ? fs::path(home) / ".cache" / "vggt-edge" : fs::path();
-}
-
 }  // namespace
 
 FirstRunShaders::FirstRunShaders(Context& ctx) : ctx_(ctx) {
-  const fs::path root = cache_root();
+  const fs::path root = cache_dir();
   if (!root.empty()) path_ = root / "compiled-kernels" / log_name(ctx.caps());
   if (!path_.empty()) {
     std::ifstream in(path_);

@@ -24,13 +24,18 @@ void require_file(const fs::path& p, const std::string& what) {
 
 }  // namespace
 
-fs::path default_weights_path() {
+fs::path cache_dir() {
   // XDG base directory spec: a relative XDG_CACHE_HOME is invalid and ignored.
   const std::string xdg = env("XDG_CACHE_HOME");
-  if (!xdg.empty() && fs::path(xdg).is_absolute()) return fs::path(xdg) / "vggt-edge" / "model.safetensors";
+  if (!xdg.empty() && fs::path(xdg).is_absolute()) return fs::path(xdg) / "vggt-edge";
   const std::string home = env("HOME");
-  if (!home.empty()) return fs::path(home) / ".cache" / "vggt-edge" / "model.safetensors";
+  if (!home.empty()) return fs::path(home) / ".cache" / "vggt-edge";
   return {};
+}
+
+fs::path default_weights_path() {
+  const fs::path dir = cache_dir();
+  return dir.empty() ? fs::path() : dir / "model.safetensors";
 }
 
 std::optional<WeightsLocation> find_weights(const std::string& flag) {

@@ -15,7 +15,11 @@ struct WeightsLocation {
   std::string source;  // "--weights", "VGGT_EDGE_WEIGHTS" or "cache"
 };
 
-// $XDG_CACHE_HOME/vggt-edge/model.safetensors, else $HOME/.cache/..., else empty.
+// vggt-edge's cache folder: $XDG_CACHE_HOME/vggt-edge (when absolute), else $HOME/.cache/vggt-edge,
+// else empty.
+std::filesystem::path cache_dir();
+
+// cache_dir()/model.safetensors, else empty.
 std::filesystem::path default_weights_path();
 
 // nullopt when nothing is configured and the cache file is absent. Throws vge::Error
