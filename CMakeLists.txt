@@ -30,6 +30,21 @@ endif()
 # Release builds target the build machine's baseline x86-64 (no -march=native):
 # the binary must run on the CI machine and the user's alike.
 
+# Fuzzing (tests/fuzz, tools/fuzz.sh): libFuzzer targets for the file parsers. Every library is
+# then instrumented for coverage and checked by ASan + UBSan; UBSan stops at the first report
+# (-fno-sanitize-recover) so undefined behaviour is a finding, not a log line. Programs link
+# the sanitizer runtimes; the fuzz targets add libFuzzer's main (tests/fuzz/CMakeLists.txt).
+option(VGGT_EDGE_FUZZ "Build the libFuzzer targets of tests/fuzz (clang; instruments everything)" OFF)
+if(VGGT_EDGE_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+    message(FATAL_ERROR "VGGT_EDGE_FUZZ needs clang (libFuzzer): configure with CXX=clang++")
+  endif()
+  # _GLIBCXX_ASSERTIONS: bounds-checked operator[] in the standard containers (no ABI change).
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=all
+                      -fno-omit-frame-pointer -D_GLIBCXX_ASSERTIONS)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
 find_package(Vulkan REQUIRED)
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs videoio)
@@ -58,4 +73,7 @@ add_subdirectory(tools)
 if(VGGT_EDGE_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)
+endif()
+if(VGGT_EDGE_FUZZ)
+  add_subdirectory(tests/fuzz)
 endif()

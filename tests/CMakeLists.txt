@@ -36,7 +36,7 @@ set_tests_properties(AttentionTiles.OddRowsAndLongKeyBlocks PROPERTIES
   ENVIRONMENT "VGGT_EDGE_VALIDATE=1;VGGT_EDGE_ATTN_ROWS=3;VGGT_EDGE_ATTN_KEYS=8")
 
 vge_add_test(test_eval_io io/test_pose_conventions.cpp io/test_trajectory_io.cpp io/test_trajectory_association.cpp
-             io/test_dataset.cpp io/test_colmap.cpp io/test_ply.cpp io/test_depth_export.cpp)
+             io/test_dataset.cpp io/test_colmap.cpp io/test_ply.cpp io/test_depth_export.cpp io/test_output_rule.cpp)
 find_package(ZLIB REQUIRED)  # test_depth_export checks the PNG chunk CRC with zlib's crc32
 target_link_libraries(test_eval_io PRIVATE vge_io ZLIB::ZLIB)
 vge_add_test(test_eval eval/test_umeyama.cpp eval/test_ate_vs_evo.cpp eval/test_rpe.cpp eval/test_pose_auc.cpp
@@ -62,7 +62,7 @@ set_tests_properties(EvalCli.malformed_line_names_file_and_line PROPERTIES
                      PASS_REGULAR_EXPRESSION "error: .*tum_fr3_office_sg17/rgb.txt:4: expected 8 numbers")
 add_test(NAME EvalCli.sweep_writes_table_csv_and_plots
          COMMAND vggt-edge sweep ${vge_eval_data}/strecha_castle_p30 --strategies uniform,random --sizes 5,10,31
-                 --seeds 3 --out ${CMAKE_CURRENT_BINARY_DIR}/eval_sweep_castle)
+                 --seeds 3 --overwrite --out ${CMAKE_CURRENT_BINARY_DIR}/eval_sweep_castle)
 set_tests_properties(EvalCli.sweep_writes_table_csv_and_plots PROPERTIES
                      PASS_REGULAR_EXPRESSION "size 31 skipped.*random +10 .*wrote .*results.csv")
 # `sweep --weights`: VGGT's ATE per subset, the tiny fixture model on the shipped TUM sample.
@@ -109,7 +109,7 @@ target_compile_definitions(test_profile PRIVATE VGE_CLI="$<TARGET_FILE:vggt-edge
 set(vge_tiny_a ${CMAKE_CURRENT_SOURCE_DIR}/data/golden/tiny-a)
 add_test(NAME ProfileCli.tiny_fixture_prints_roof_table_and_trace
          COMMAND vggt-edge profile --weights ${vge_tiny_a}/weights.safetensors --config ${vge_tiny_a}/config.json
-                 --frames 2 --roof-ms 5 --trace ${CMAKE_CURRENT_BINARY_DIR}/profile_tiny_a_trace.json)
+                 --frames 2 --roof-ms 5 --overwrite --trace ${CMAKE_CURRENT_BINARY_DIR}/profile_tiny_a_trace.json)
 set_tests_properties(ProfileCli.tiny_fixture_prints_roof_table_and_trace PROPERTIES
                      ENVIRONMENT "VGGT_EDGE_VALIDATE=1"
                      PASS_REGULAR_EXPRESSION "roof: [0-9.]+ GFLOP/s .*timing check: .*by op and shape .*  linear .*trace: .*profile_tiny_a_trace.json"
@@ -121,6 +121,17 @@ target_link_libraries(test_reconstruct PRIVATE vge_pipeline ZLIB::ZLIB)
 add_dependencies(test_reconstruct vggt-edge)
 target_compile_definitions(test_reconstruct PRIVATE VGE_CLI="$<TARGET_FILE:vggt-edge>"
                            VGE_DEMO_DATA="${PROJECT_SOURCE_DIR}/data/demo/tum_fr3_office_sg17")
+# Nothing lost, nothing crashes: every command's output rule, exit codes, and signals sent
+# to real child processes.
+vge_add_test(test_cli_safety cli/test_output_safety.cpp cli/test_exit_codes.cpp cli/test_interrupt.cpp)
+target_link_libraries(test_cli_safety PRIVATE vge_pipeline)
+add_dependencies(test_cli_safety vggt-edge make_random_checkpoint)
+target_compile_definitions(test_cli_safety PRIVATE VGE_CLI="$<TARGET_FILE:vggt-edge>"
+                           VGE_RANDOM_CHECKPOINT="$<TARGET_FILE:make_random_checkpoint>"
+                           VGE_DEMO_DATA="${PROJECT_SOURCE_DIR}/data/demo/tum_fr3_office_sg17")
 # --- quantization issue tests ---
 vge_add_test(test_quant quant/test_weight_quant.cpp quant/test_quantize_file.cpp quant/test_quantized_model.cpp)
 target_link_libraries(test_quant PRIVATE vge_quant vge_model vge_ops)
+# Host-only (no device, no fixture): malformed metadata of quantised files (tools/fuzz.sh's findings).
+vge_add_test(test_quant_file quant/test_quantized_file_metadata.cpp)
+target_link_libraries(test_quant_file PRIVATE vge_quant)

@@ -32,6 +32,8 @@
 #include <string>
 #include <vector>
 
+#include "cli/stop_signals.h"
+#include "io/output_rule.h"
 #include "io/safetensors_writer.h"
 #include "model/checkpoint_spec.h"
 
@@ -123,14 +125,14 @@ int run(int argc, char** argv) {
   CLI::App app{"Write a random VGGT checkpoint with the official tensor names and shapes"};
   std::string out, config_path, dtype_arg = "f32", heads_arg;
   uint64_t seed = 0;
-  bool force = false;
+  bool overwrite = false;
   size_t piece_values = size_t(1) << 20;  // 4 MB of floats per write
   app.add_option("--out", out, "output .safetensors file")->required();
   app.add_option("--config", config_path, "config.json in the golden-fixture format (default: VGGT-1B)");
   app.add_option("--dtype", dtype_arg, "stored element type")->check(CLI::IsMember({"f32", "f16", "bf16"}));
   app.add_option("--seed", seed, "random seed (values are a function of seed and tensor name)");
   app.add_option("--heads", heads_arg, "heads to include, e.g. camera,depth (default: all the config enables)");
-  app.add_flag("--force", force, "overwrite an existing file");
+  app.add_flag("--overwrite,--force", overwrite, "replace an existing file (--force: the old spelling)");
   app.add_option("--piece", piece_values, "values generated per write (memory bound; the output does not depend on it)")
       ->check(CLI::PositiveNumber);
   try {
@@ -140,11 +142,12 @@ int run(int argc, char** argv) {
     return rc == 0 ? 0 : 2;
   }
 
+  io::note_input(config_path);  // never written over, even with --overwrite
   const model::VggtConfig cfg = config_path.empty() ? model::vggt_1b_config() : model::load_config(config_path);
   const model::CheckpointSpec spec = model::checkpoint_spec(cfg);
   const model::HeadSet heads = heads_arg.empty() ? spec.heads : model::parse_heads(heads_arg);
   if (!spec.heads.contains(heads))
-    throw Error("--heads " + heads.to_string() + ": the config enables only " + spec.heads.to_string());
+    throw UsageError("--heads " + heads.to_string() + ": the config enables only " + spec.heads.to_string());
   const DType dtype = dtype_arg == "f16" ? DType::F16 : dtype_arg == "bf16" ? DType::BF16 : DType::F32;
 
   std::vector<const model::TensorSpec*> chosen;
@@ -165,7 +168,7 @@ int run(int argc, char** argv) {
   };
 
   const auto start = std::chrono::steady_clock::now();
-  io::SafetensorsWriter writer(out, decls, metadata, force);
+  io::SafetensorsWriter writer(out, decls, metadata, overwrite);
   std::vector<float> piece;
   for (const model::TensorSpec* t : chosen) {
     const Init init = init_for(cfg, *t);
@@ -181,6 +184,7 @@ int run(int argc, char** argv) {
           if (i >= first && i < first + piece.size()) piece[i - first] += 0.35f;
       writer.write_f32(t->name, piece);
     }
+    throw_if_stopped("writing " + t->name);
   }
   writer.commit();
   const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
@@ -193,8 +197,15 @@ int run(int argc, char** argv) {
 }  // namespace
 
 int main(int argc, char** argv) {
+  vge::cli::install_stop_signals("make_random_checkpoint");
   try {
     return run(argc, argv);
+  } catch (const vge::Interrupted& e) {
+    std::fprintf(stderr, "%s\n", vge::cli::interrupted_message("make_random_checkpoint", e).c_str());
+    return vge::cli::exit_code_for(e);
+  } catch (const vge::UsageError& e) {
+    std::fprintf(stderr, "make_random_checkpoint: error: %s\n", e.what());
+    return 2;
   } catch (const vge::Error& e) {
     std::fprintf(stderr, "make_random_checkpoint: error: %s\n", e.what());
     return 1;

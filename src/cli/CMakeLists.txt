@@ -1,6 +1,7 @@
 # cli: the `vggt-edge` program; one file per subcommand.
 add_executable(vggt-edge
   main.cpp
+  stop_signals.cpp  # SIGINT / SIGTERM: stop at a safe point, clean up, exit 130 / 143
   cmd_info.cpp
   cmd_bench.cpp
   bench_gemm.cpp

@@ -29,7 +29,7 @@ struct ConvArgs {
 
 void bench_conv(const ConvArgs& a) {
   const int64_t OH = (a.h + 2 * a.pad - a.k) / a.stride + 1, OW = (a.w + 2 * a.pad - a.k) / a.stride + 1;
-  if (OH <= 0 || OW <= 0) throw Error("bench conv: the kernel does not fit the padded input");
+  if (OH <= 0 || OW <= 0) throw UsageError("bench conv: the kernel does not fit the padded input");
   const int64_t rows = a.frames * OH * OW, K = a.k * a.k * a.c;
   const auto x = random_floats(size_t(a.frames * a.h * a.w * a.c), 11);
   const auto w = random_floats(size_t(a.oc * a.c * a.k * a.k), 12, -0.05f, 0.05f);  // [OC, C, KH, KW]

@@ -122,8 +122,8 @@ void bench_embed(const EmbedArgs& a) {
 void add_bench_embed(CLI::App* bench) {
   auto a = std::make_shared<EmbedArgs>();
   auto* cmd = bench->add_subcommand("embed", "DINOv2 selection embeddings: time per frame (optionally vs the official PyTorch)");
-  cmd->add_option("--weights", a->weights, "VGGT checkpoint")->required()->check(CLI::ExistingFile);
-  cmd->add_option("--config", a->config, "config.json (default VGGT-1B)")->check(CLI::ExistingFile);
+  cmd->add_option("--weights", a->weights, "VGGT checkpoint")->required();
+  cmd->add_option("--config", a->config, "config.json (default VGGT-1B)");
   cmd->add_option("--res", a->res, "short side (multiple of 14: 224 or 518)");
   cmd->add_option("--frames", a->frames, "frames embedded (in the embedder's batches)")->check(CLI::PositiveNumber);
   cmd->add_option("--repeat", a->repeat, "timed repetitions")->check(CLI::PositiveNumber);

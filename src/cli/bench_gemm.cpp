@@ -95,9 +95,9 @@ BenchWeight make_weight(Context& ctx, const GemmArgs& a, ops::WeightFormat f, co
 
 void bench_gemm(const GemmArgs& a) {
   ops::WeightFormat fmt;
-  if (!ops::parse_weight_format(a.weights, fmt)) throw Error("--weights " + a.weights + ": expected f32, f16, int8 or int4");
+  if (!ops::parse_weight_format(a.weights, fmt)) throw UsageError("--weights " + a.weights + ": expected f32, f16, int8 or int4");
   if (a.activations != "f32" && a.activations != "f16")
-    throw Error("--activations " + a.activations + ": expected f32 or f16");
+    throw UsageError("--activations " + a.activations + ": expected f32 or f16");
   const DType act = a.activations == "f16" ? DType::F16 : DType::F32;
   const int threads = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
   Eigen::setNbThreads(threads);

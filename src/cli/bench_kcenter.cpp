@@ -28,7 +28,7 @@ struct KCenterArgs {
 };
 
 void bench_kcenter(const KCenterArgs& a) {
-  if (a.k > a.n) throw Error("--k must not exceed --n");
+  if (a.k > a.n) throw UsageError("--k must not exceed --n");
   select::Embeddings e;
   e.n = a.n;
   e.dim = a.dim;

@@ -37,7 +37,7 @@ struct ModelArgs {
   std::string plot;
   std::vector<int64_t> sweep_frames;
   int64_t frames = 1, queries = 256;
-  bool json = false;
+  bool json = false, overwrite = false;
   bool memory_only = false;
 };
 
@@ -145,7 +145,7 @@ void sweep_frames(const ModelArgs& a, const model::VggtConfig& cfg, const model:
     eval::plot_metric_vs_frames(a.plot, {curve},
                                 cfg.name + " peak device memory, " + std::to_string(W) + "x" + std::to_string(H) + ", " +
                                     heads.to_string(),
-                                "GiB");
+                                "GiB", a.overwrite);
   if (a.json) std::cout << nlohmann::json{{"op", "model_memory_sweep"}, {"runs", rows}}.dump(2) << "\n";
 }
 
@@ -187,15 +187,15 @@ void add_bench_model(CLI::App* bench) {
   auto a = std::make_shared<ModelArgs>();
   auto* cmd = bench->add_subcommand("model", "the whole VGGT forward pass: time per module and peak memory");
   cmd->add_option("--weights", a->weights,
-                  "checkpoint (.safetensors); with --memory-only it may be left out: the config's shapes are recorded")
-      ->check(CLI::ExistingFile);
+                  "checkpoint (.safetensors); with --memory-only it may be left out: the config's shapes are recorded");
   cmd->add_option("--scheme", a->scheme, "without --weights: the weights' format fp32 | fp16 | int8 | int4 (default int8)")
       ->check(CLI::IsMember({"fp32", "fp16", "int8", "int4"}));
   cmd->add_option("--sweep-frames", a->sweep_frames, "with --memory-only: peak device memory for each S of this list")
       ->delimiter(',')
       ->check(CLI::PositiveNumber);
   cmd->add_option("--plot", a->plot, "with --sweep-frames: write peak memory vs S as this PNG");
-  cmd->add_option("--config", a->config, "config.json (default VGGT-1B)")->check(CLI::ExistingFile);
+  cmd->add_flag("--overwrite", a->overwrite, "replace an existing --plot file");
+  cmd->add_option("--config", a->config, "config.json (default VGGT-1B)");
   cmd->add_option("--frames", a->frames, "frames S")->check(CLI::PositiveNumber);
   cmd->add_option("--size", a->size, "WxH, multiples of 14 (default 518x392)");
   cmd->add_option("--heads", a->heads, "heads to run (default camera,depth,point)");

@@ -23,7 +23,7 @@ struct DemoArgs {
   std::string out = "vggt-edge-demo", data = VGGT_EDGE_DEMO_DATA, weights, config;
   int64_t select_k = 6, frames = 4;
   int target_size = 518;
-  bool json = false;
+  bool json = false, overwrite = false;
 };
 
 // Every file of the finished folder with its size: the user sees exactly what there is.
@@ -46,6 +46,7 @@ void run(const DemoArgs& a) {
   o.select_k = a.select_k;
   o.reconstruct_frames = a.frames;
   o.target_size = a.target_size;
+  o.overwrite = a.overwrite;
   pipeline::DemoCallbacks cb;
   if (!a.json) cb.say = [](const std::string& s) { std::printf("%s\n", s.c_str()); std::fflush(stdout); };
   cb.reconstruct.warn = [](const std::string& m) { std::fprintf(stderr, "vggt-edge: warning: %s\n", m.c_str()); };
@@ -90,14 +91,16 @@ void add_demo_command(CLI::App& app) {
 The sequence: data/demo/tum_fr3_office_sg17 (TUM RGB-D fr3/long_office_household, 17 frames, CC BY 4.0; see its
 SOURCE.md). Without weights the demo selects frames with the four strategies, draws contact sheets and scores
 them against the ground-truth cameras; with weights (--weights, $VGGT_EDGE_WEIGHTS or the cache path) it also
-reconstructs from kcenter's frames and reports the ATE. DIR is replaced when it holds an earlier demo (demo.json).)");
+reconstructs from kcenter's frames and reports the ATE. An existing DIR is refused; with --overwrite it is replaced
+when it holds an earlier demo (demo.json), never otherwise.)");
   cmd->add_option("--out", a->out, "output folder DIR")->capture_default_str();
   cmd->add_option("--data", a->data, "a TUM/ETH3D folder with groundtruth.txt instead of the shipped one")->capture_default_str();
   cmd->add_option("--weights", a->weights, "checkpoint (default: $VGGT_EDGE_WEIGHTS, then the cache path)");
-  cmd->add_option("--config", a->config, "model config.json for non-1B weights")->check(CLI::ExistingFile);
+  cmd->add_option("--config", a->config, "model config.json for non-1B weights");
   cmd->add_option("--select-frames", a->select_k, "frames each strategy picks")->check(CLI::PositiveNumber)->capture_default_str();
   cmd->add_option("--frames", a->frames, "frames the reconstruction uses")->check(CLI::PositiveNumber)->capture_default_str();
   cmd->add_option("--target-size", a->target_size, "model input width, a multiple of 14")->capture_default_str();
+  cmd->add_flag("--overwrite", a->overwrite, "replace DIR when it holds an earlier demo");
   cmd->add_flag("--json", a->json, "print demo.json on stdout instead of the narration");
   cmd->callback([a] { run(*a); });
 }

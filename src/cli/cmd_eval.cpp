@@ -13,6 +13,7 @@
 #include "eval/pose_auc.h"
 #include "eval/pose_pairs.h"
 #include "eval/trajectory_metrics.h"
+#include "io/output_rule.h"
 #include "io/trajectory.h"
 
 namespace vge::cli {
@@ -22,7 +23,7 @@ namespace {
 struct EvalArgs {
   std::string gt, est, align = "sim3", plot, aligned_out;
   double max_dt = 0.02;
-  bool interpolate = false, json = false;
+  bool interpolate = false, json = false, overwrite = false;
   int rpe_delta = 1;
 };
 
@@ -37,6 +38,11 @@ void print_stats(const char* what, const eval::ErrorStats& s, const char* unit) 
 }
 
 void run(const EvalArgs& a) {
+  io::note_input(a.gt);
+  io::note_input(a.est);
+  // Before any work: a refused output path fails at once (and again when written).
+  if (!a.plot.empty()) io::check_output(a.plot, a.overwrite, "--plot");
+  if (!a.aligned_out.empty()) io::check_output(a.aligned_out, a.overwrite, "--aligned-out");
   const auto mode = eval::parse_align_mode(a.align);
   const auto pairs = eval::load_pose_pairs(a.gt, a.est, io::AssociationOptions{a.max_dt, a.interpolate});
   const auto ate = eval::compute_ate(pairs.gt, pairs.est, mode);
@@ -57,12 +63,12 @@ void run(const EvalArgs& a) {
     char title[160];
     std::snprintf(title, sizeof title, "Trajectory (XY): ground truth vs %s-aligned estimate, ATE RMSE %.4f",
                   eval::align_mode_name(mode), ate.stats.rmse);
-    eval::plot_trajectory_xy(a.plot, eval::centres(pairs.gt), eval::centres(aligned), title);
+    eval::plot_trajectory_xy(a.plot, eval::centres(pairs.gt), eval::centres(aligned), title, "m", a.overwrite);
   }
   if (!a.aligned_out.empty()) {
     io::Trajectory t;
     for (size_t i = 0; i < aligned.size(); ++i) t.push_back(pairs.stamps[i], aligned[i]);
-    io::write_tum_trajectory(a.aligned_out, t);
+    io::write_tum_trajectory(a.aligned_out, t, a.overwrite);
   }
 
   const auto& R = ate.alignment.R;
@@ -124,6 +130,7 @@ void add_eval_command(CLI::App& app) {
   cmd->add_option("--rpe-delta", a->rpe_delta, "RPE frame delta")->check(CLI::PositiveNumber)->capture_default_str();
   cmd->add_option("--plot", a->plot, "write the XY trajectory plot (PNG)");
   cmd->add_option("--aligned-out", a->aligned_out, "write the aligned estimate (TUM trajectory)");
+  cmd->add_flag("--overwrite", a->overwrite, "replace existing --plot / --aligned-out files (never an input)");
   cmd->add_flag("--json", a->json, "machine-readable output");
   cmd->callback([a] { run(*a); });
 }

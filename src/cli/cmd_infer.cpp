@@ -16,6 +16,7 @@
 #include <nlohmann/json.hpp>
 
 #include "cli/commands.h"
+#include "io/output_rule.h"
 #include "io/safetensors.h"
 #include "io/safetensors_writer.h"
 #include "model/checkpoint_spec.h"
@@ -55,7 +56,7 @@ model::QueryPoints read_query_points(const InferArgs& a, const io::SafetensorsFi
     q.shape = inputs.info("query_points").shape;
     q.xy = inputs.to_f32("query_points");
   } else {
-    throw Error("--heads track needs query points: a query_points [N, 2] tensor in " + a.inputs +
+    throw UsageError("--heads track needs query points: a query_points [N, 2] tensor in " + a.inputs +
                 " or --query-points FILE (one \"x y\" pixel pair per line)");
   }
   model::check_query_points(q.shape, q.xy);
@@ -75,8 +76,8 @@ void infer(const InferArgs& a) {
   if (ishape.size() != 4 || ishape[1] != 3)
     throw Error(a.inputs + ": images: got " + shape_string(ishape) + ", expected [S, 3, H, W]");
   const model::QueryPoints queries = heads.track ? read_query_points(a, inputs) : model::QueryPoints{};
-  if (!a.overwrite && std::filesystem::exists(a.out))
-    throw Error(a.out + ": already exists (pass --overwrite to replace it)");
+  for (const auto& in : {a.weights, a.config, a.inputs, a.query_points}) io::note_input(in);
+  io::check_output(a.out, a.overwrite, "--out");  // before the forward: a refused path fails at once
 
   Context ctx;
   model::Weights weights(ctx, weights_file);
@@ -154,15 +155,14 @@ void infer(const InferArgs& a) {
 void add_infer_command(CLI::App& app) {
   auto a = std::make_shared<InferArgs>();
   auto* cmd = app.add_subcommand("infer", "Run VGGT on raw tensors (fixture format) and write raw outputs");
-  cmd->add_option("--weights", a->weights, "checkpoint (.safetensors, official tensor names)")->required()->check(CLI::ExistingFile);
-  cmd->add_option("--config", a->config, "model config.json (golden-fixture format); default VGGT-1B")->check(CLI::ExistingFile);
-  cmd->add_option("--inputs", a->inputs, "safetensors with images [S, 3, H, W] in [0, 1]")->required()->check(CLI::ExistingFile);
+  cmd->add_option("--weights", a->weights, "checkpoint (.safetensors, official tensor names)")->required();
+  cmd->add_option("--config", a->config, "model config.json (golden-fixture format); default VGGT-1B");
+  cmd->add_option("--inputs", a->inputs, "safetensors with images [S, 3, H, W] in [0, 1]")->required();
   cmd->add_option("--out", a->out, "output .safetensors")->required();
   cmd->add_option("--heads", a->heads, "comma list of camera, depth, point, track");
   cmd->add_option("--query-points", a->query_points,
-                  "track queries: text file, one \"x y\" pixel pair (frame 0) per line; default: the inputs' query_points")
-      ->check(CLI::ExistingFile);
-  cmd->add_flag("--overwrite", a->overwrite, "replace an existing output file");
+                  "track queries: text file, one \"x y\" pixel pair (frame 0) per line; default: the inputs' query_points");
+  cmd->add_flag("--overwrite", a->overwrite, "replace an existing output file (never an input)");
   cmd->add_flag("--json", a->json, "print a machine-readable summary");
   cmd->add_flag("-q,--quiet", a->quiet, "no progress output");
   cmd->callback([a] { infer(*a); });

@@ -29,7 +29,7 @@ namespace {
 struct QuantizeArgs {
   std::string weights, out, scheme = "int8", reconstruct, measure, config;
   int64_t group = 64;
-  bool no_offset = false, no_mean = false, json = false, quiet = false;
+  bool no_offset = false, no_mean = false, json = false, quiet = false, overwrite = false;
   int64_t min_params = -1;  // -1: the scheme's default
   quant::PaperInt8Options paper;
   std::string fp32_names;
@@ -89,13 +89,14 @@ void run_quantize(QuantizeArgs a) {
     measure_device_bytes(a);
     return;
   }
-  if (a.out.empty()) throw Error("quantize: --out is required");
+  if (a.out.empty()) throw UsageError("quantize: --out is required");
   if (!a.reconstruct.empty()) {
-    quant::reconstruct_paper_int8(a.reconstruct, a.out);
+    quant::reconstruct_paper_int8(a.reconstruct, a.out, a.overwrite);
     if (!a.quiet) std::printf("wrote %s (paper-int8 reconstruction: FP16 for INT8 tensors, FP32 else)\n", a.out.c_str());
     return;
   }
-  if (a.weights.empty()) throw Error("quantize: --weights is required");
+  if (a.weights.empty()) throw UsageError("quantize: --weights is required");
+  a.paper.overwrite = a.overwrite;
   if (a.scheme == "paper-int8") {
     if (a.min_params >= 0) a.paper.min_params = a.min_params;
     if (!a.fp32_names.empty()) {
@@ -134,7 +135,8 @@ void run_quantize(QuantizeArgs a) {
   quant::QuantizeOptions o;
   if (a.scheme == "int8") o.scheme = quant::Scheme::Int8;
   else if (a.scheme == "int4") o.scheme = quant::Scheme::Int4;
-  else throw Error("quantize: --scheme " + a.scheme + ": expected paper-int8, int8 or int4");
+  else throw UsageError("quantize: --scheme " + a.scheme + ": expected paper-int8, int8 or int4");
+  o.overwrite = a.overwrite;
   o.group = a.group;
   o.int4_offset = !a.no_offset;
   o.int8_mean = !a.no_mean;
@@ -191,6 +193,7 @@ void add_quantize_command(CLI::App& app) {
                 "instead of quantising: load this checkpoint (fp32 or quantised) onto the device as the model does "
                 "and report the device bytes of its weights");
   c->add_option("--config", a->config, "--measure: model config.json (default VGGT-1B)");
+  c->add_flag("--overwrite", a->overwrite, "replace an existing --out (never the input)");
   c->add_flag("--json", a->json, "machine-readable summary");
   c->add_flag("--quiet", a->quiet, "no progress");
   c->callback([a] { run_quantize(*a); });

@@ -67,7 +67,7 @@ void run(const ReconstructArgs& a) {
   o.frames.stride = a.stride;
   o.frames.strict = a.strict;
   if (a.embedding != "dino" && a.embedding != "weightfree")
-    throw Error("--embedding " + a.embedding + ": expected dino or weightfree");
+    throw UsageError("--embedding " + a.embedding + ": expected dino or weightfree");
   o.frames.embedder.pooling = select::parse_pooling(a.pooling);
   o.frames.embedder.resolution = a.embed_res;
   o.frames.embedder.config = a.config;
@@ -131,7 +131,7 @@ void add_reconstruct_command(CLI::App& app) {
   cmd->footer(kFooter);
   cmd->add_option("input", a->input, "image folder, TUM/ETH3D folder or rgb.txt, video, or .txt list of images")->required();
   cmd->add_option("--weights", a->weights, "checkpoint .safetensors (default: $VGGT_EDGE_WEIGHTS, then the cache path)");
-  cmd->add_option("--config", a->config, "model config.json (golden-fixture format); default VGGT-1B")->check(CLI::ExistingFile);
+  cmd->add_option("--config", a->config, "model config.json (golden-fixture format); default VGGT-1B");
   cmd->add_option("--frames", a->frames, "frames K to reconstruct from")->capture_default_str();
   cmd->add_option("--select", a->select, "kcenter | kmeans | uniform | random | online-kcenter | all")
       ->check(CLI::IsMember({"kcenter", "kmeans", "uniform", "random", "online-kcenter", "all"}))

@@ -13,6 +13,7 @@
 #include "cli/commands.h"
 #include "io/atomic_file.h"
 #include "io/frames.h"
+#include "io/output_rule.h"
 #include "runtime/context.h"
 #include "select/contact_sheet.h"
 #include "select/embed_frames.h"
@@ -30,7 +31,7 @@ struct SelectArgs {
   int64_t k = 0, stride = 1;
   uint64_t seed = 0;
   int max_iters = 100, embed_res = 224, sheet_width = 240;
-  bool strict = false, json = false, cpu = false, quiet = false;
+  bool strict = false, json = false, cpu = false, quiet = false, overwrite = false;
 };
 
 constexpr const char* kHelpFooter = R"(
@@ -86,9 +87,13 @@ std::unique_ptr<Context> open_gpu(const SelectArgs& a, nlohmann::json& warnings)
 }
 
 void run_select(const SelectArgs& a) {
-  if (a.k <= 0) throw Error("--k " + std::to_string(a.k) + ": k must be at least 1");
-  if (a.input.empty() && a.embeddings.empty()) throw Error("give INPUT (frames) or --embeddings E.safetensors");
-  if (!a.sheet.empty() && a.input.empty()) throw Error("--sheet needs INPUT: the frames to draw");
+  if (a.k <= 0) throw UsageError("--k " + std::to_string(a.k) + ": k must be at least 1");
+  if (a.input.empty() && a.embeddings.empty()) throw UsageError("give INPUT (frames) or --embeddings E.safetensors");
+  if (!a.sheet.empty() && a.input.empty()) throw UsageError("--sheet needs INPUT: the frames to draw");
+  for (const auto& in : {a.input, a.embeddings, a.weights, a.model_config}) io::note_input(in);
+  // Before any work: a refused output path fails at once (and again when written).
+  for (const auto& [path, what] : {std::pair{a.out, "--out"}, {a.sheet, "--sheet"}, {a.embeddings_out, "--embeddings-out"}})
+    if (!path.empty()) io::check_output(path, a.overwrite, what);
   select::SelectOptions opt;
   opt.strategy = select::parse_strategy(a.strategy);
   opt.k = a.k;
@@ -127,7 +132,7 @@ void run_select(const SelectArgs& a) {
     if (tty) std::fprintf(stderr, "\n");
   }
   const double embed_ms = ms_since(t_embed);
-  if (!a.embeddings_out.empty()) select::write_embeddings(a.embeddings_out, emb);
+  if (!a.embeddings_out.empty()) select::write_embeddings(a.embeddings_out, emb, a.overwrite);
   if (source && source->resolutions().size() > 1)
     warn(warnings, "frames differ in size: " + resolution_text(source->resolutions()) +
                        "; each frame is embedded whole (the sheet letterboxes them)");
@@ -164,10 +169,10 @@ void run_select(const SelectArgs& a) {
   if (!a.sheet.empty()) {
     std::vector<select::SheetTile> tiles;
     source->read_selected(r.indices, [&](io::Frame& f) { tiles.push_back({f.image, "#" + std::to_string(f.index)}); });
-    select::write_contact_sheet(a.sheet, select::make_contact_sheet(tiles, a.sheet_width));
+    select::write_contact_sheet(a.sheet, select::make_contact_sheet(tiles, a.sheet_width), a.overwrite);
     out["sheet"] = a.sheet;
   }
-  if (!a.out.empty()) io::write_file_atomic(a.out, out.dump(2) + "\n");
+  if (!a.out.empty()) io::write_file_atomic(a.out, out.dump(2) + "\n", a.overwrite);
   if (a.json) {
     std::cout << out.dump(2) << "\n";
     return;
@@ -208,8 +213,8 @@ void add_select_command(CLI::App& app) {
   cmd->add_flag("--strict", a->strict, "an unreadable frame is an error (default: skipped with a warning)");
   cmd->add_option("--embeddings", a->embeddings, "reuse embeddings from E.safetensors (tensor 'embeddings' [N, D])");
   cmd->add_option("--embeddings-out", a->embeddings_out, "save the embeddings to E.safetensors");
-  cmd->add_option("--weights", a->weights, "DINOv2 embeddings from this VGGT checkpoint")->check(CLI::ExistingFile);
-  cmd->add_option("--model-config", a->model_config, "config.json of the checkpoint (default VGGT-1B)")->check(CLI::ExistingFile);
+  cmd->add_option("--weights", a->weights, "DINOv2 embeddings from this VGGT checkpoint");
+  cmd->add_option("--model-config", a->model_config, "config.json of the checkpoint (default VGGT-1B)");
   cmd->add_option("--pooling", a->pooling, "DINOv2 frame vector: cls | mean (of patch tokens)")
       ->check(CLI::IsMember({"cls", "mean"}))
       ->capture_default_str();
@@ -218,6 +223,7 @@ void add_select_command(CLI::App& app) {
   cmd->add_option("--sheet", a->sheet, "write a contact sheet of the chosen frames (.png/.jpg)");
   cmd->add_option("--sheet-width", a->sheet_width, "contact sheet cell width in pixels")->check(CLI::PositiveNumber)->capture_default_str();
   cmd->add_option("--out", a->out, "also write the JSON result to this file");
+  cmd->add_flag("--overwrite", a->overwrite, "replace existing --out / --sheet / --embeddings-out files (never an input)");
   cmd->add_flag("--json", a->json, "machine-readable output");
   cmd->add_flag("--quiet", a->quiet, "no progress on stderr");
   cmd->callback([a] { run_select(*a); });

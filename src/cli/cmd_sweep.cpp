@@ -25,6 +25,8 @@
 #include "eval/sweep.h"
 #include "io/atomic_file.h"
 #include "io/dataset.h"
+#include "io/output_rule.h"
+#include "io/staged_output_dir.h"
 #include "pipeline/subset_cameras.h"
 #include "pipeline/weights_locator.h"
 #include "select/embedder.h"
@@ -42,7 +44,7 @@ struct SweepArgs {
   std::string embedding, pooling = "cls";  // embedding empty: dino with weights, weightfree without
   int seeds = 5, target_size = 518, embed_res = 224;
   double max_dt = 0.02;
-  bool json = false, model_options_given = false;
+  bool json = false, overwrite = false, model_options_given = false;
 };
 
 std::vector<std::string> split(const std::string& s) {
@@ -90,7 +92,7 @@ select::EmbedderOptions embedder_options(const SweepArgs& a, const std::optional
   const std::string kind = a.embedding.empty() ? (weights ? "dino" : "weightfree") : a.embedding;
   if (kind == "weightfree") return {};
   if (!weights)
-    throw Error("--embedding dino: the DINOv2 embedding comes from the VGGT checkpoint: pass --weights (or set "
+    throw UsageError("--embedding dino: the DINOv2 embedding comes from the VGGT checkpoint: pass --weights (or set "
                 "VGGT_EDGE_WEIGHTS)");
   return {weights->path, select::parse_pooling(a.pooling), a.embed_res, a.config};
 }
@@ -101,7 +103,7 @@ std::optional<pipeline::WeightsLocation> model_weights(const SweepArgs& a) {
   auto w = pipeline::find_weights(a.weights);  // a named file that does not exist is an error
   if (w && w->source == "cache") w.reset();
   if (!w && a.model_options_given)
-    throw Error("--config and --target-size set up the model: pass --weights (or set VGGT_EDGE_WEIGHTS)");
+    throw UsageError("--config and --target-size set up the model: pass --weights (or set VGGT_EDGE_WEIGHTS)");
   return w;
 }
 
@@ -112,7 +114,7 @@ eval::SweepConfig parse_config(const SweepArgs& a, bool& needs_embeddings) {
     try {
       config.sizes.push_back(std::stoi(s));
     } catch (const std::exception&) {
-      throw Error("--sizes: '" + s + "' is not a number");
+      throw UsageError("--sizes: '" + s + "' is not a number");
     }
   }
   config.seeds = a.seeds;
@@ -165,6 +167,10 @@ void run(const SweepArgs& a) {
   const eval::SweepConfig config = parse_config(a, needs_embeddings);
   const auto weights = model_weights(a);
   const select::EmbedderOptions embedding = embedder_options(a, weights);
+  for (const auto& in : {a.dataset, a.config}) io::note_input(in);
+  if (weights) io::note_input(weights->path);
+  // Before any work, so an occupied --out fails at once; the folder appears only when complete.
+  io::StagedOutputDir out(a.out, a.overwrite, "results.csv");
   const bool tty = !a.json && isatty(fileno(stderr));
   const auto warn = [tty](const std::string& m) {
     std::fprintf(stderr, "%svggt-edge: warning: %s\n", tty ? "\r\033[K" : "", m.c_str());
@@ -226,10 +232,15 @@ void run(const SweepArgs& a) {
   const double sweep_seconds = seconds_since(t_sweep);
   if (tty && scorer) std::fprintf(stderr, "\r\033[K");
 
-  std::filesystem::create_directories(a.out);
   const std::string name = std::filesystem::canonical(a.dataset).filename().string();
-  eval::write_sweep_csv(std::filesystem::path(a.out) / "results.csv", result, name);
-  std::vector<std::string> files = eval::plot_sweep(a.out, result, name);
+  std::vector<std::string> files;
+  try {
+    eval::write_sweep_csv(out.staging() / "results.csv", result, name);
+    files = eval::plot_sweep(out.staging(), result, name);
+    out.commit();
+  } catch (const io::IoError& e) {
+    throw io::IoError(out.explain_failure(e.what()));
+  }
   files.insert(files.begin(), "results.csv");
 
   std::set<std::string> unscored;  // one warning per reason (a size below 3 repeats per strategy)
@@ -295,8 +306,7 @@ weight-free sweep's subsets), without them the weight-free embedding.)");
       ->check(CLI::PositiveNumber)
       ->capture_default_str();
   cmd->add_option("--weights", a->weights, "VGGT checkpoint: also score each subset by the ATE of VGGT's cameras");
-  auto* config = cmd->add_option("--config", a->config, "model config.json (golden-fixture format); default VGGT-1B")
-                     ->check(CLI::ExistingFile);
+  auto* config = cmd->add_option("--config", a->config, "model config.json (golden-fixture format); default VGGT-1B");
   auto* target = cmd->add_option("--target-size", a->target_size, "model input width, a multiple of 14 (with --weights)")
                      ->capture_default_str();
   cmd->add_option("--embedding", a->embedding,
@@ -310,7 +320,8 @@ weight-free sweep's subsets), without them the weight-free embedding.)");
   cmd->add_option("--max-dt", a->max_dt, "frame-to-ground-truth association window, seconds")
       ->check(CLI::NonNegativeNumber)
       ->capture_default_str();
-  cmd->add_option("--out", a->out, "output folder")->required();
+  cmd->add_option("--out", a->out, "output folder DIR (must not exist; it appears when the sweep is complete)")->required();
+  cmd->add_flag("--overwrite", a->overwrite, "replace DIR when it holds an earlier sweep (results.csv)");
   cmd->add_flag("--json", a->json, "print a machine-readable summary on stdout");
   cmd->callback([a, config, target] {
     a->model_options_given = config->count() > 0 || target->count() > 0;

@@ -1,10 +1,14 @@
 // vggt-edge: VGGT 3D reconstruction on Vulkan compute.
 // Exit codes: 0 success, 1 runtime error (bad input, device failure, or any Vulkan
-// validation message with VGGT_EDGE_VALIDATE=1), 2 usage error.
+// validation message with VGGT_EDGE_VALIDATE=1), 2 usage error (the parser's, or a
+// vge::UsageError: an option value or combination that cannot work), 130 / 143 stopped
+// by SIGINT / SIGTERM (cli/stop_signals.h).
 #include <cstdio>
 #include <exception>
+#include <string>
 
 #include "cli/commands.h"
+#include "cli/stop_signals.h"
 #include "runtime/instance.h"
 #include "runtime/vk_check.h"
 #include "vggt_edge/version.h"
@@ -43,11 +47,33 @@ int run(int argc, char** argv) {
   // --- main job issue ---
   vge::cli::add_reconstruct_command(app);
   vge::cli::add_demo_command(app);
+  vge::cli::install_stop_signals("vggt-edge");
+  // CLI11 reports a mistyped command as "A subcommand is required": name it and the real ones.
+  if (argc > 1 && argv[1][0] != '-') {
+    std::string known;
+    bool found = false;
+    for (const CLI::App* sub : app.get_subcommands([](const CLI::App*) { return true; })) {
+      found |= sub->get_name() == argv[1];
+      known += (known.empty() ? "" : ", ") + sub->get_name();
+    }
+    if (!found) {
+      std::fprintf(stderr, "vggt-edge: error: unknown command '%s' (commands: %s; vggt-edge --help)\n", argv[1],
+                   known.c_str());
+      return 2;
+    }
+  }
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
     const int rc = app.exit(e);
     return rc == 0 ? 0 : 2;
+  } catch (const vge::Interrupted& e) {
+    std::fprintf(stderr, "%s\n", vge::cli::interrupted_message("vggt-edge", e).c_str());
+    return vge::cli::exit_code_for(e);
+  } catch (const vge::UsageError& e) {
+    std::fprintf(stderr, "vggt-edge: error: %s\n", e.what());
+    std::fprintf(stderr, "Run with --help for more information.\n");
+    return 2;
   } catch (const vge::Error& e) {
     std::fprintf(stderr, "vggt-edge: error: %s\n", e.what());
     return 1;

@@ -266,10 +266,10 @@ cv::Mat render_chart(const ChartSpec& spec, const std::vector<PlotSeries>& serie
   return img;
 }
 
-void save_png(const std::filesystem::path& file, const cv::Mat& image) {
+void save_png(const std::filesystem::path& file, const cv::Mat& image, bool overwrite) {
   std::vector<unsigned char> png;
   if (!cv::imencode(".png", image, png)) throw io::IoError(file.string() + ": PNG encoding failed");
-  io::AtomicFile out(file);
+  io::AtomicFile out(file, overwrite);
   out.write(png.data(), png.size());
   out.commit();
 }

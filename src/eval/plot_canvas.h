@@ -47,6 +47,6 @@ std::string tick_label(double value, double step);
 cv::Mat render_chart(const ChartSpec& spec, const std::vector<PlotSeries>& series);
 
 // PNG, written atomically (io/atomic_file.h).
-void save_png(const std::filesystem::path& file, const cv::Mat& image);
+void save_png(const std::filesystem::path& file, const cv::Mat& image, bool overwrite = false);
 
 }  // namespace vge::eval

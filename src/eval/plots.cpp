@@ -9,7 +9,7 @@ namespace vge::eval {
 
 void plot_trajectory_xy(const std::filesystem::path& png, const std::vector<Eigen::Vector3d>& gt,
                         const std::vector<Eigen::Vector3d>& est_aligned, const std::string& title,
-                        const std::string& unit) {
+                        const std::string& unit, bool overwrite) {
   if (gt.size() != est_aligned.size()) throw EvalError("trajectory plot needs associated positions");
   // Markers show where the frames are; on long trajectories they would only blot the line.
   const auto style = gt.size() <= 200 ? PlotSeries::Style::line_markers : PlotSeries::Style::line;
@@ -30,11 +30,11 @@ void plot_trajectory_xy(const std::filesystem::path& png, const std::vector<Eige
   spec.y_label = "y [" + unit + "]";
   spec.equal_aspect = true;
   spec.legend_above = true;  // a trajectory fills its plot: no corner is free
-  save_png(png, render_chart(spec, {err, g, e}));
+  save_png(png, render_chart(spec, {err, g, e}), overwrite);
 }
 
 void plot_metric_vs_frames(const std::filesystem::path& png, const std::vector<StrategyCurve>& curves,
-                           const std::string& title, const std::string& metric_label) {
+                           const std::string& title, const std::string& metric_label, bool overwrite) {
   std::vector<PlotSeries> series;
   for (size_t i = 0; i < curves.size(); ++i) {
     const auto& c = curves[i];
@@ -50,7 +50,7 @@ void plot_metric_vs_frames(const std::filesystem::path& png, const std::vector<S
     for (double f : c.frames)
       if (std::find(spec.x_ticks.begin(), spec.x_ticks.end(), f) == spec.x_ticks.end()) spec.x_ticks.push_back(f);
   std::sort(spec.x_ticks.begin(), spec.x_ticks.end());
-  save_png(png, render_chart(spec, series));
+  save_png(png, render_chart(spec, series), overwrite);
 }
 
 }  // namespace vge::eval

@@ -16,7 +16,7 @@ namespace vge::eval {
 // gt[i] and est_aligned[i] are associated positions (same length).
 void plot_trajectory_xy(const std::filesystem::path& png, const std::vector<Eigen::Vector3d>& gt,
                         const std::vector<Eigen::Vector3d>& est_aligned, const std::string& title,
-                        const std::string& unit = "m");
+                        const std::string& unit = "m", bool overwrite = false);
 
 struct StrategyCurve {
   std::string strategy;
@@ -24,6 +24,6 @@ struct StrategyCurve {
 };
 
 void plot_metric_vs_frames(const std::filesystem::path& png, const std::vector<StrategyCurve>& curves,
-                           const std::string& title, const std::string& metric_label);
+                           const std::string& title, const std::string& metric_label, bool overwrite = false);
 
 }  // namespace vge::eval

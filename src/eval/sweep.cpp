@@ -10,6 +10,7 @@
 #include "eval/plots.h"
 #include "eval/umeyama.h"
 #include "io/atomic_file.h"
+#include "vggt_edge/interrupt.h"
 
 namespace vge::eval {
 
@@ -109,6 +110,7 @@ SweepResult run_sweep(const std::vector<io::CameraToWorld>& poses, const SubsetC
       if (scores.emplace(chosen, Scored{}).second) order.push_back(&chosen);
   result.scored_subsets = int(order.size());
   for (size_t i = 0; i < order.size(); ++i) {
+    throw_if_stopped("sweep run " + std::to_string(i + 1) + "/" + std::to_string(order.size()));
     if (progress) progress(int(i), int(order.size()), *order[i]);
     auto& s = scores[*order[i]];
     try {

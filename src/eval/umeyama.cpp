@@ -16,7 +16,7 @@ AlignMode parse_align_mode(const std::string& s) {
   if (s == "none") return AlignMode::none;
   if (s == "se3") return AlignMode::se3;
   if (s == "sim3") return AlignMode::sim3;
-  throw EvalError("alignment must be none, se3 or sim3, got '" + s + "'");
+  throw UsageError("alignment must be none, se3 or sim3, got '" + s + "'");
 }
 
 const char* align_mode_name(AlignMode m) {

@@ -2,6 +2,8 @@
 # PLY / COLMAP / TUM / depth exports). No Vulkan here.
 add_library(vge_io STATIC
   atomic_file.cpp
+  output_rule.cpp
+  staged_output_dir.cpp
   tum_list.cpp
   # --- datasets, trajectories and exports (evaluation issue) ---
   pose_conventions.cpp

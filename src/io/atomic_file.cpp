@@ -7,16 +7,17 @@
 #include <cstdio>
 #include <cstring>
 
+#include "io/output_rule.h"
+
 namespace vge::io {
 
 namespace {
 std::string errno_text() { return std::strerror(errno); }
 }  // namespace
 
-AtomicFile::AtomicFile(std::filesystem::path path, bool overwrite) : path_(std::move(path)) {
-  std::error_code ec;
-  if (!overwrite && std::filesystem::exists(path_, ec))
-    throw IoError(path_.string() + ": already exists (refusing to overwrite)");
+AtomicFile::AtomicFile(std::filesystem::path path, bool overwrite) : path_(std::move(path)), overwrite_(overwrite) {
+  check_output(path_, overwrite_);
+  remove_stale_debris(path_, ".tmp-");
   tmp_ = path_;
   tmp_ += ".tmp-" + std::to_string(::getpid());
   fd_ = ::open(tmp_.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
@@ -42,6 +43,7 @@ void AtomicFile::write(const void* data, size_t bytes) {
 }
 
 void AtomicFile::commit() {
+  check_output(path_, overwrite_);
   if (::fsync(fd_) != 0) throw IoError(path_.string() + ": fsync failed: " + errno_text());
   if (::close(fd_) != 0) {
     fd_ = -1;

@@ -1,8 +1,8 @@
 #pragma once
 // Atomic output files: everything a user gets is written to "<path>.tmp-<pid>"
 // and renamed over <path> only when complete, so a crash or a full disk never
-// leaves a half-written file that looks finished. Existing files are replaced
-// only when the caller allows it.
+// leaves a half-written file that looks finished. Which paths may be written is
+// io/output_rule.h's rule: an existing file only with overwrite, an input never.
 #include <cstddef>
 #include <filesystem>
 #include <string>
@@ -20,15 +20,17 @@ class IoError : public Error {
 
 class AtomicFile {
  public:
-  // Throws IoError when `path` exists and !overwrite, or the temp file cannot be created.
-  explicit AtomicFile(std::filesystem::path path, bool overwrite = true);
+  // Throws IoError when the output rule refuses `path` or the temp file cannot be created.
+  // Removes the temp files of killed earlier runs for the same path (io::remove_stale_debris).
+  explicit AtomicFile(std::filesystem::path path, bool overwrite = false);
   ~AtomicFile();  // not committed: the temp file is removed
   AtomicFile(const AtomicFile&) = delete;
   AtomicFile& operator=(const AtomicFile&) = delete;
 
   void write(const void* data, size_t bytes);
   void write(std::string_view text) { write(text.data(), text.size()); }
-  // Flush, fsync, rename into place. Any failure throws IoError naming the file.
+  // Flush, fsync, rename into place (the rule checked again: inputs read since). Any
+  // failure throws IoError naming the file.
   void commit();
 
   const std::filesystem::path& path() const { return path_; }
@@ -36,10 +38,10 @@ class AtomicFile {
  private:
   std::filesystem::path path_, tmp_;
   int fd_ = -1;
-  bool committed_ = false;
+  bool overwrite_ = false, committed_ = false;
 };
 
 // Whole-file convenience.
-void write_file_atomic(const std::filesystem::path& path, std::string_view contents, bool overwrite = true);
+void write_file_atomic(const std::filesystem::path& path, std::string_view contents, bool overwrite = false);
 
 }  // namespace vge::io

@@ -53,7 +53,7 @@ struct ColmapModel {
 // lines, unknown camera ids and wrong parameter counts throw IoError "file:line".
 ColmapModel read_colmap_model(const std::filesystem::path& folder);
 // Creates the folder if needed; each file written atomically.
-void write_colmap_model(const std::filesystem::path& folder, const ColmapModel& model, bool overwrite = true);
+void write_colmap_model(const std::filesystem::path& folder, const ColmapModel& model, bool overwrite = false);
 
 // One reconstructed frame for export: a PINHOLE camera of its own (VGGT predicts
 // intrinsics per frame) and its camera-to-world pose.

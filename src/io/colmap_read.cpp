@@ -11,6 +11,9 @@ namespace fs = std::filesystem;
 
 namespace {
 
+// The characters std::istream's >> skips (TextLines::fields splits on them).
+constexpr const char* kFieldSpace = " \t\n\v\f\r";
+
 // Parameter counts of COLMAP's camera models (colmap/sensor/models.h).
 int expected_params(const std::string& model) {
   static const std::map<std::string, int> counts = {
@@ -59,14 +62,17 @@ std::vector<ColmapImage> read_images(const fs::path& file, const std::vector<Col
     bool known = false;
     for (const auto& c : cameras) known = known || c.id == im.camera_id;
     if (!known) lines.fail("camera id " + f[8] + " is not in cameras.txt");
-    // The name is the rest of the line: it may contain spaces.
+    // The name is the rest of the line: it may contain spaces. Fields are split on what
+    // fields() splits on (any isspace character, \v and \f too), or the 10th field found
+    // there could be missing here.
+    const std::string& line = lines.line();
     size_t pos = 0;
     for (int k = 0; k < 9; ++k) {
-      pos = lines.line().find_first_not_of(" \t", pos);
-      pos = lines.line().find_first_of(" \t", pos);
+      pos = line.find_first_not_of(kFieldSpace, pos);
+      pos = line.find_first_of(kFieldSpace, pos);
     }
-    im.name = lines.line().substr(lines.line().find_first_not_of(" \t", pos));
-    while (!im.name.empty() && (im.name.back() == ' ' || im.name.back() == '\t')) im.name.pop_back();
+    im.name = line.substr(line.find_first_not_of(kFieldSpace, pos));
+    im.name.erase(im.name.find_last_not_of(kFieldSpace) + 1);
     // The POINTS2D line always follows, even when empty.
     if (!lines.next_raw()) lines.fail("image " + std::to_string(im.id) + " has no POINTS2D line");
     const auto p = lines.fields();

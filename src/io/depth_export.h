@@ -25,7 +25,7 @@ struct DepthPngReport {
 };
 
 // Atomic write; throws vge::Error when depth is not a non-empty CV_32FC1 matrix.
-DepthPngReport write_depth_png_mm(const std::filesystem::path& file, const cv::Mat& depth_m, bool overwrite = true);
+DepthPngReport write_depth_png_mm(const std::filesystem::path& file, const cv::Mat& depth_m, bool overwrite = false);
 
 // Reads a 16-bit depth PNG into metres (0 stays 0). The scale comes from the
 // file's depth_scale chunk, else `fallback_units_per_metre` (TUM: 5000).
@@ -33,7 +33,7 @@ DepthPngReport write_depth_png_mm(const std::filesystem::path& file, const cv::M
 cv::Mat read_depth_png(const std::filesystem::path& file, double fallback_units_per_metre = kDepthPngUnitsPerMetre,
                        double* units_per_metre = nullptr);
 
-void write_depth_pfm(const std::filesystem::path& file, const cv::Mat& depth, bool overwrite = true);
+void write_depth_pfm(const std::filesystem::path& file, const cv::Mat& depth, bool overwrite = false);
 cv::Mat read_depth_pfm(const std::filesystem::path& file);
 
 }  // namespace vge::io

@@ -5,6 +5,8 @@
 #include <array>
 #include <cstdint>
 #include <filesystem>
+#include <string>
+#include <string_view>
 #include <vector>
 
 #include <Eigen/Core>
@@ -35,11 +37,14 @@ PointCloud filter_by_confidence(const PointCloud& cloud, const ConfidenceFilter&
 
 // Atomic write. rgb/confidence properties appear only when the cloud has them.
 // Throws vge::Error when their lengths differ from xyz.
-void write_ply(const std::filesystem::path& file, const PointCloud& cloud, bool overwrite = true);
+void write_ply(const std::filesystem::path& file, const PointCloud& cloud, bool overwrite = false);
 
 // Reads binary little-endian PLY whose first element is "vertex" with x, y, z
 // and optionally red/green/blue and confidence (any scalar types; other
 // properties and later elements are skipped). IoError naming the file otherwise.
+// Colours outside 0..255 (a float or 16-bit colour property) are refused, not wrapped.
 PointCloud read_ply(const std::filesystem::path& file);
+// The same on a file's bytes already in memory; `label` names them in messages.
+PointCloud parse_ply(std::string_view bytes, const std::string& label);
 
 }  // namespace vge::io

@@ -1,4 +1,5 @@
 #include <cstdint>
+#include <cstdio>
 #include <cstring>
 #include <fstream>
 #include <iterator>
@@ -45,18 +46,29 @@ double load(const char* p, const Property& prop) {
   }
 }
 
+// As written in the file: "300", "-0.5", "nan" (not std::to_string's "300.000000").
+std::string number(double v) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.9g", v);
+  return buf;
+}
+
 }  // namespace
 
 PointCloud read_ply(const std::filesystem::path& file) {
   std::ifstream in(file, std::ios::binary);
   if (!in) throw IoError(file.string() + ": cannot open");
   const std::string data((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-  const auto fail = [&](const std::string& what) -> void { throw IoError(file.string() + ": " + what); };
+  return parse_ply(data, file.string());
+}
+
+PointCloud parse_ply(std::string_view data, const std::string& label) {
+  const auto fail = [&](const std::string& what) -> void { throw IoError(label + ": " + what); };
   if (data.rfind("ply\n", 0) != 0 && data.rfind("ply\r\n", 0) != 0) fail("not a PLY file (no 'ply' magic)");
   const size_t end = data.find("end_header\n");
   if (end == std::string::npos) fail("PLY header has no end_header");
 
-  std::istringstream header(data.substr(0, end));
+  std::istringstream header(std::string(data.substr(0, end)));
   std::string line, format;
   size_t vertices = 0, stride = 0;
   int element = 0;  // elements seen; only the first (vertex) is read
@@ -97,18 +109,26 @@ PointCloud read_ply(const std::filesystem::path& file) {
   if (!x || !y || !z) fail("PLY vertex has no x/y/z properties");
   const Property *r = find("red"), *g = find("green"), *b = find("blue"), *c = find("confidence");
   const size_t body = end + std::strlen("end_header\n");
-  if (data.size() < body + vertices * stride)
+  // vertices * stride may overflow (the count is the file's word): compare by division.
+  if (vertices > (data.size() - body) / stride)
     fail("truncated: header promises " + std::to_string(vertices) + " vertices of " + std::to_string(stride) +
          " bytes, file has " + std::to_string(data.size() - body) + " bytes after the header");
 
+  // A colour property of a wider type (ushort, float) may hold what no uchar can: converting
+  // it would wrap (or be undefined for a float), so it is refused with its vertex.
+  const auto colour = [&](size_t vertex, const Property& p, double v) -> uint8_t {
+    if (!(v >= 0 && v <= 255))
+      fail("vertex " + std::to_string(vertex) + ": " + p.name + " " + number(v) + " is outside 0..255");
+    return uint8_t(v);
+  };
   PointCloud cloud;
   for (size_t i = 0; i < vertices; ++i) {
     const char* rec = data.data() + body + i * stride;
     cloud.xyz.emplace_back(float(load(rec + x->offset, *x)), float(load(rec + y->offset, *y)),
                            float(load(rec + z->offset, *z)));
     if (r && g && b)
-      cloud.rgb.push_back({uint8_t(load(rec + r->offset, *r)), uint8_t(load(rec + g->offset, *g)),
-                           uint8_t(load(rec + b->offset, *b))});
+      cloud.rgb.push_back({colour(i, *r, load(rec + r->offset, *r)), colour(i, *g, load(rec + g->offset, *g)),
+                           colour(i, *b, load(rec + b->offset, *b))});
     if (c) cloud.confidence.push_back(float(load(rec + c->offset, *c)));
   }
   return cloud;

@@ -12,7 +12,7 @@ namespace vge::io {
 PreprocessMode parse_preprocess_mode(const std::string& s) {
   if (s == "crop") return PreprocessMode::Crop;
   if (s == "pad") return PreprocessMode::Pad;
-  throw Error("unknown preprocessing mode '" + s + "' (crop or pad)");
+  throw UsageError("unknown preprocessing mode '" + s + "' (crop or pad)");
 }
 
 std::vector<uint8_t> decode_rgb8(const std::filesystem::path& path, int& width, int& height) {

@@ -49,6 +49,11 @@ std::string offsets_string(uint64_t begin, uint64_t end) {
   return "[" + std::to_string(begin) + "," + std::to_string(end) + "]";
 }
 
+std::string short_file(uint64_t bytes) {
+  return "file is " + std::to_string(bytes) +
+         " bytes, shorter than the 8-byte header length every safetensors file starts with";
+}
+
 uint64_t read_le_u64(const std::byte* p) {
   uint64_t v = 0;
   for (int i = 7; i >= 0; --i) v = (v << 8) | uint64_t(p[i]);
@@ -67,10 +72,9 @@ SafetensorsFile::SafetensorsFile(std::filesystem::path path) : path_(std::move(p
     throw IoError(path_.string() + ": cannot stat: " + std::strerror(err));
   }
   const uint64_t file_bytes = uint64_t(st.st_size);
-  if (file_bytes < 8) {
+  if (file_bytes < 8) {  // parse_file() says so too; mmap cannot map an empty file
     ::close(fd);
-    fail("", "file is " + std::to_string(file_bytes) +
-                 " bytes, shorter than the 8-byte header length every safetensors file starts with");
+    fail("", short_file(file_bytes));
   }
   void* m = ::mmap(nullptr, file_bytes, PROT_READ, MAP_PRIVATE, fd, 0);
   const int err = errno;
@@ -78,23 +82,40 @@ SafetensorsFile::SafetensorsFile(std::filesystem::path path) : path_(std::move(p
   if (m == MAP_FAILED) throw IoError(path_.string() + ": cannot map: " + std::strerror(err));
   map_ = static_cast<const std::byte*>(m);
   map_bytes_ = file_bytes;
-
+  owns_map_ = true;
   try {
-    const uint64_t header_bytes = read_le_u64(map_);
-    if (header_bytes > kMaxSafetensorsHeaderBytes)
-      fail("", "header length " + std::to_string(header_bytes) + " exceeds the " +
-                   std::to_string(kMaxSafetensorsHeaderBytes) + "-byte limit (not a safetensors file?)");
-    if (header_bytes > file_bytes - 8)
-      fail("", "header length " + std::to_string(header_bytes) + " extends past the end of the file (" +
-                   std::to_string(file_bytes) + " bytes)");
-    data_ = map_ + 8 + header_bytes;
-    data_bytes_ = file_bytes - 8 - header_bytes;
-    parse_header(std::string_view(reinterpret_cast<const char*>(map_ + 8), header_bytes));
-    check_layout();
+    parse_file();
   } catch (...) {
     unmap();
     throw;
   }
+}
+
+SafetensorsFile SafetensorsFile::view(std::filesystem::path label, std::span<const std::byte> bytes) {
+  SafetensorsFile f;
+  f.path_ = std::move(label);
+  f.map_ = bytes.data();
+  f.map_bytes_ = bytes.size();
+  f.parse_file();  // at least 8 bytes when it returns: map_ is not null, has_data() holds
+  return f;
+}
+
+void SafetensorsFile::parse_file() {
+  const uint64_t file_bytes = map_bytes_;
+  if (file_bytes < 8) fail("", short_file(file_bytes));
+  // Any file can be passed as a checkpoint; a text or image file's first bytes read as a
+  // huge length, so a length beyond the limit means "not this format", said in those words.
+  const uint64_t header_bytes = read_le_u64(map_);
+  if (header_bytes > kMaxSafetensorsHeaderBytes)
+    fail("", "not a safetensors file (its first 8 bytes give a header length of " + std::to_string(header_bytes) +
+                 " bytes, over the " + std::to_string(kMaxSafetensorsHeaderBytes) + "-byte limit)");
+  if (header_bytes > file_bytes - 8)
+    fail("", "header length " + std::to_string(header_bytes) + " extends past the end of the file (" +
+                 std::to_string(file_bytes) + " bytes): truncated, or not a safetensors file");
+  data_ = map_ + 8 + header_bytes;
+  data_bytes_ = file_bytes - 8 - header_bytes;
+  parse_header(std::string_view(reinterpret_cast<const char*>(map_ + 8), header_bytes));
+  check_layout();
 }
 
 SafetensorsFile SafetensorsFile::header_only(std::filesystem::path label, std::string_view header_json) {
@@ -120,6 +141,7 @@ SafetensorsFile& SafetensorsFile::operator=(SafetensorsFile&& o) noexcept {
     path_ = std::move(o.path_);
     map_ = std::exchange(o.map_, nullptr);
     map_bytes_ = std::exchange(o.map_bytes_, 0);
+    owns_map_ = std::exchange(o.owns_map_, false);
     data_ = std::exchange(o.data_, nullptr);
     data_bytes_ = std::exchange(o.data_bytes_, 0);
     tensors_ = std::move(o.tensors_);
@@ -131,9 +153,10 @@ SafetensorsFile& SafetensorsFile::operator=(SafetensorsFile&& o) noexcept {
 }
 
 void SafetensorsFile::unmap() {
-  if (map_) ::munmap(const_cast<std::byte*>(map_), map_bytes_);
+  if (map_ && owns_map_) ::munmap(const_cast<std::byte*>(map_), map_bytes_);
   map_ = nullptr;
   map_bytes_ = 0;
+  owns_map_ = false;
 }
 
 void SafetensorsFile::fail(std::string_view tensor, const std::string& what) const {
@@ -146,7 +169,8 @@ void SafetensorsFile::parse_header(std::string_view header) {
   // The format requires the header to be a JSON object; say so rather than quote a parser.
   const size_t first = header.find_first_not_of(" \t\r\n");
   if (first == std::string_view::npos || header[first] != '{')
-    fail("", "header is not a JSON object (" + std::to_string(header.size()) + " bytes)");
+    fail("", "not a safetensors file (its header is not a JSON object: " + std::to_string(header.size()) +
+                 " bytes after the 8-byte length)");
 
   // nlohmann keeps the last of duplicate keys silently; a duplicate tensor name
   // would hide a tensor, so track the keys of every object while parsing.
@@ -278,7 +302,8 @@ std::span<const std::byte> SafetensorsFile::data(std::string_view name) const {
 
 void SafetensorsFile::drop_pages(std::string_view name) const {
   const TensorInfo& t = info(name);
-  if (t.bytes() == 0 || !has_data()) return;
+  // Only pages this object mapped: MADV_DONTNEED on a view's (anonymous) memory would zero it.
+  if (t.bytes() == 0 || !has_data() || !owns_map_) return;
   // Whole pages covering the tensor: a neighbour's page dropped too is only re-read
   // from the file (the mapping is private and never written).
   const uintptr_t page = uintptr_t(::sysconf(_SC_PAGESIZE));
@@ -308,7 +333,7 @@ void SafetensorsFile::read_f32(std::string_view name, std::span<float> out) cons
 bool convert_to_f32(std::string_view dtype_name, const std::byte* src, size_t count, float* dst) {
   // memcpy per element: the data section need not be aligned for the element type.
   if (dtype_name == "F32") {
-    std::memcpy(dst, src, count * 4);
+    if (count) std::memcpy(dst, src, count * 4);  // an empty tensor's buffer may be null: memcpy's UB
   } else if (dtype_name == "F16" || dtype_name == "BF16") {
     const bool half = dtype_name == "F16";
     for (size_t i = 0; i < count; ++i) {

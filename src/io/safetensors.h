@@ -57,6 +57,9 @@ class SafetensorsFile {
   // file's header is; `label` stands in for the path in messages. data() throws; read_f32 and
   // to_f32 give zeros.
   static SafetensorsFile header_only(std::filesystem::path label, std::string_view header_json);
+  // A whole file's bytes already in memory (tests, tools/fuzz.sh), checked exactly as a mapped
+  // file is. Not copied: `bytes` must outlive the object. `label` stands in for the path.
+  static SafetensorsFile view(std::filesystem::path label, std::span<const std::byte> bytes);
   bool has_data() const { return map_ != nullptr; }
   ~SafetensorsFile();
   SafetensorsFile(SafetensorsFile&& other) noexcept;
@@ -95,6 +98,7 @@ class SafetensorsFile {
  private:
   SafetensorsFile() = default;
   [[noreturn]] void fail(std::string_view tensor, const std::string& what) const;
+  void parse_file();  // the length prefix, header and layout of map_[0, map_bytes_)
   void parse_header(std::string_view header);
   void check_layout();
   void unmap();
@@ -102,6 +106,7 @@ class SafetensorsFile {
   std::filesystem::path path_;
   const std::byte* map_ = nullptr;
   size_t map_bytes_ = 0;
+  bool owns_map_ = false;  // mmap'd by the constructor (false for view())
   const std::byte* data_ = nullptr;  // start of the data section
   uint64_t data_bytes_ = 0;
   std::vector<TensorInfo> tensors_;  // file order

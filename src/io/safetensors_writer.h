@@ -32,7 +32,7 @@ class SafetensorsWriter {
   // Checks the declarations (unique non-empty names, non-negative shapes) and writes
   // the header. Throws SafetensorsError naming the file and tensor, IoError on I/O.
   SafetensorsWriter(std::filesystem::path path, std::vector<TensorDecl> tensors, const Metadata& metadata = {},
-                    bool overwrite = true);
+                    bool overwrite = false);
 
   // Appends bytes to tensor `name`: the tensor being written, or the next declared
   // one once that is complete. More bytes than the tensor holds is an error.
@@ -68,6 +68,6 @@ struct TensorBytes {
   std::span<const std::byte> bytes;
 };
 void write_safetensors(const std::filesystem::path& path, std::span<const TensorBytes> tensors,
-                       const Metadata& metadata = {}, bool overwrite = true);
+                       const Metadata& metadata = {}, bool overwrite = false);
 
 }  // namespace vge::io

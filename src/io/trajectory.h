@@ -26,6 +26,6 @@ struct Trajectory {
 Trajectory read_tum_trajectory(const std::filesystem::path& file);
 
 // Atomic write (io/atomic_file.h); stamps with 6 decimals, poses with 9.
-void write_tum_trajectory(const std::filesystem::path& file, const Trajectory& trajectory, bool overwrite = true);
+void write_tum_trajectory(const std::filesystem::path& file, const Trajectory& trajectory, bool overwrite = false);
 
 }  // namespace vge::io

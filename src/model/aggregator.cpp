@@ -6,6 +6,7 @@
 #include "ops/copy_rows.h"
 #include "ops/qk_norm_rope.h"
 #include "runtime/vk_check.h"
+#include "vggt_edge/interrupt.h"
 
 namespace vge::model {
 
@@ -94,6 +95,7 @@ AggregatorOutput Aggregator::forward(Recorder& rec, const TensorView& images, co
       out.layers.emplace(i, std::move(entry));
     }
     if (progress) progress("aggregator", i + 1, cfg_.depth);
+    throw_if_stopped("aggregator " + std::to_string(i + 1) + "/" + std::to_string(cfg_.depth));
   }
   return out;
 }

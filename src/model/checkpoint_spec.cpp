@@ -260,6 +260,17 @@ CheckpointSpec checkpoint_spec(const VggtConfig& cfg) {
     dpt_head(b, "track_head.feature_extractor", cfg.track_feature_extractor);
     tracker(b, "track_head.tracker", cfg.tracker);
   }
+  // The config's integers are bounded where they are read (config_json.cpp), their products
+  // are not: a tensor no checkpoint could hold is refused before numel() (num_parameters, memory
+  // plans) overflows. 2^40 elements is 4 TB as fp32; VGGT-1B's largest has 2^22.
+  constexpr int64_t kMaxTensorElements = int64_t(1) << 40;
+  for (const auto& t : out) {
+    int64_t n = 1;
+    for (int64_t d : t.shape)
+      if (d < 0 || __builtin_mul_overflow(n, d, &n) || n > kMaxTensorElements)
+        throw ConfigError(cfg.name + ": " + t.name + " would have shape " + shape_string(t.shape) +
+                          ", more than 2^40 elements");
+  }
   for (size_t i = 0; i < out.size(); ++i) spec.index.emplace(out[i].name, i);
   return spec;
 }

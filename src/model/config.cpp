@@ -3,6 +3,7 @@
 #include "model/config.h"
 
 #include <algorithm>
+#include <cstdio>
 
 namespace vge::model {
 
@@ -48,7 +49,7 @@ HeadSet parse_heads(std::string_view list) {
     else if (word == "track") h.track = true;
     else if (word == "all") h = HeadSet::all();
     else
-      throw Error("heads '" + std::string(list) + "': unknown head '" + std::string(word) +
+      throw UsageError("heads '" + std::string(list) + "': unknown head '" + std::string(word) +
                   "' (camera, depth, point, track or all)");
     pos = comma + 1;
   }
@@ -56,6 +57,9 @@ HeadSet parse_heads(std::string_view list) {
 }
 
 namespace {
+
+constexpr double kMaxMlpRatio = 64;
+constexpr int64_t kMaxDepth = 1024;
 
 // Collects the source name so each check is one line.
 struct Checker {
@@ -75,6 +79,19 @@ struct Checker {
     positive(heads_key, heads);
     if (dim % heads != 0)
       fail(key, std::to_string(dim) + " is not divisible by " + heads_key + " = " + std::to_string(heads));
+  }
+  // Python's int(dim * mlp_ratio) sizes a layer: a ratio must be a plain positive number.
+  void ratio(const std::string& key, double v) const {
+    if (!(v > 0 && v <= kMaxMlpRatio)) {
+      char buf[32];
+      std::snprintf(buf, sizeof buf, "%g", v);
+      fail(key, "must be in (0, " + std::to_string(int(kMaxMlpRatio)) + "], got " + buf);
+    }
+  }
+  // Blocks are listed one by one in the checkpoint: a depth beyond this is no model.
+  void depth(const std::string& key, int64_t v) const {
+    positive(key, v);
+    if (v > kMaxDepth) fail(key, std::to_string(v) + " blocks, more than " + std::to_string(kMaxDepth));
   }
   void one_of(const std::string& key, const std::string& v, std::initializer_list<const char*> allowed) const {
     std::string list;
@@ -129,7 +146,8 @@ void validate_config(const VggtConfig& cfg, std::string_view source) {
   c.equal("dino.patch_size", d.patch_size, "aggregator.patch_size", a.patch_size);
   c.equal("dino.embed_dim", d.embed_dim, "aggregator.embed_dim", a.embed_dim);
   c.equal("dino.num_register_tokens", d.num_register_tokens, "aggregator.num_register_tokens", a.num_register_tokens);
-  c.positive("dino.depth", d.depth);
+  c.depth("dino.depth", d.depth);
+  c.ratio("dino.mlp_ratio", d.mlp_ratio);
   c.divisible("dino.embed_dim", d.embed_dim, "dino.num_heads", d.num_heads);
   c.one_of("dino.ffn_layer", d.ffn_layer, {"mlp"});
   if (d.num_register_tokens < 0) c.fail("dino.num_register_tokens", "must not be negative");
@@ -138,7 +156,8 @@ void validate_config(const VggtConfig& cfg, std::string_view source) {
   c.one_of("aggregator.patch_embed", a.patch_embed,
            {"dinov2_vitl14_reg", "dinov2_vitb14_reg", "dinov2_vits14_reg", "dinov2_vitg2_reg"});
   c.one_of("aggregator.block_fn", a.block_fn, {"Block"});
-  c.positive("aggregator.depth", a.depth);
+  c.depth("aggregator.depth", a.depth);
+  c.ratio("aggregator.mlp_ratio", a.mlp_ratio);
   c.divisible("aggregator.embed_dim", a.embed_dim, "aggregator.num_heads", a.num_heads);
   c.positive("aggregator.aa_block_size", a.aa_block_size);
   if (a.depth % a.aa_block_size != 0)
@@ -153,7 +172,8 @@ void validate_config(const VggtConfig& cfg, std::string_view source) {
     const auto& h = cfg.camera_head;
     c.equal("camera_head.dim_in", h.dim_in, "2 * aggregator.embed_dim", 2 * a.embed_dim);
     c.divisible("camera_head.dim_in", h.dim_in, "camera_head.num_heads", h.num_heads);
-    c.positive("camera_head.trunk_depth", h.trunk_depth);
+    c.depth("camera_head.trunk_depth", h.trunk_depth);
+    c.ratio("camera_head.mlp_ratio", h.mlp_ratio);
     c.positive("camera_head.num_iterations", h.num_iterations);
     c.one_of("camera_head.pose_encoding_type", h.pose_encoding_type, {"absT_quaR_FoV"});
     // vggt/heads/head_act.py base_pose_act
@@ -188,7 +208,8 @@ void validate_config(const VggtConfig& cfg, std::string_view source) {
     c.equal("tracker.corr_radius", r.corr_radius, "track_head.corr_radius", t.corr_radius);
     c.equal("tracker.hidden_size", r.hidden_size, "track_head.hidden_size", t.hidden_size);
     if (r.predict_conf != t.predict_conf) c.fail("tracker.predict_conf", "differs from track_head.predict_conf");
-    c.positive("tracker.depth", r.depth);
+    c.depth("tracker.depth", r.depth);
+    c.ratio("tracker.fixed_by_reference_code.mlp_ratio", r.updateformer_mlp_ratio);
     c.positive("tracker.corr_levels", r.corr_levels);
     c.positive("tracker.corr_radius", r.corr_radius);
     c.positive("tracker.num_virtual_tracks", r.num_virtual_tracks);

@@ -13,6 +13,18 @@ namespace {
 
 using nlohmann::json;
 
+// Every integer of the format is a size, count or index of a model that fits in memory (VGGT-1B's
+// largest is 2048). Bounding them where they are read keeps the arithmetic on them here, in
+// validate_config and in checkpoint_spec (3 * latent_dim, img_size / patch_size, ...) far from
+// int64 overflow, whatever a file holds.
+constexpr int64_t kMaxConfigInteger = int64_t(1) << 16;
+
+bool in_config_range(const json& v) {
+  if (v.is_number_unsigned()) return v.get<uint64_t>() <= uint64_t(kMaxConfigInteger);
+  const int64_t x = v.get<int64_t>();
+  return x >= -kMaxConfigInteger && x <= kMaxConfigInteger;
+}
+
 class Section {
  public:
   // `obj` may be null (section absent: every get() keeps the default).
@@ -38,11 +50,16 @@ class Section {
     const json* v = find(key);
     if (!v) return;
     auto wrong = [&](const char* want) { fail(key, std::string("expected ") + want + ", got " + v->dump()); };
+    auto out_of_range = [&](const json& e) {
+      fail(key, e.dump() + " is out of range (integers here are at most " + std::to_string(kMaxConfigInteger) +
+                    " in magnitude)");
+    };
     if constexpr (std::is_same_v<T, bool>) {
       if (!v->is_boolean()) wrong("true or false");
       out = v->get<bool>();
     } else if constexpr (std::is_same_v<T, int64_t>) {
       if (!v->is_number_integer()) wrong("an integer");
+      if (!in_config_range(*v)) out_of_range(*v);
       out = v->get<int64_t>();
     } else if constexpr (std::is_same_v<T, double>) {
       if (!v->is_number()) wrong("a number");
@@ -59,6 +76,7 @@ class Section {
       out.clear();
       for (const auto& e : *v) {
         if (!e.is_number_integer()) wrong("an array of integers");
+        if (!in_config_range(e)) out_of_range(e);
         out.push_back(e.get<int64_t>());
       }
     } else if constexpr (std::is_same_v<T, std::vector<std::string>>) {
@@ -129,9 +147,12 @@ void read_dino(Section s, DinoConfig& d) {
   // Recorded by the fixture, derived here: a disagreement means img_size/patch_size are off.
   std::vector<int64_t> grid;
   s.get("pos_embed_grid", grid);
-  const auto want = d.pos_embed_grid();
-  if (!grid.empty() && (grid.size() != 2 || grid[0] != want[0] || grid[1] != want[1]))
-    s.fail("pos_embed_grid", "does not match img_size // patch_size = " + std::to_string(want[0]));
+  // A patch size <= 0 is validate_config's to report: no grid can be derived from it.
+  if (!grid.empty() && d.patch_size > 0) {
+    const auto want = d.pos_embed_grid();
+    if (grid.size() != 2 || grid[0] != want[0] || grid[1] != want[1])
+      s.fail("pos_embed_grid", "does not match img_size // patch_size = " + std::to_string(want[0]));
+  }
   s.finish();
 }
 

@@ -117,7 +117,7 @@ ResidencyDecision apply_residency(const std::string& residency, Weights& weights
     d.budget = weights.ctx().allocator().stats().budget;
     d.reason = std::string(d.stream ? "streamed per module" : "resident") + ": --weights-residency " + residency;
   } else {
-    throw Error("--weights-residency " + residency + ": auto, stream or resident");
+    throw UsageError("--weights-residency " + residency + ": auto, stream or resident");
   }
   weights.set_streaming(d.stream);
   return d;

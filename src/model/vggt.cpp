@@ -6,6 +6,7 @@
 #include <cmath>
 
 #include "runtime/vk_check.h"
+#include "vggt_edge/interrupt.h"
 
 namespace vge::model {
 
@@ -86,6 +87,7 @@ VggtOutputs Vggt::forward(Recorder& rec, const TensorView& images, Capture* capt
     w_.done_with(head + ".");
     lap(head);
     if (progress) progress(head, 1, 1);
+    throw_if_stopped(head);
   };
   if (heads_.camera) {
     out.pose_enc_list = CameraHead(w_, cfg_.camera_head).forward(rec, agg.layers.at(cfg_.aggregator.depth - 1));

@@ -24,8 +24,26 @@ Shape Weights::shape(const std::string& name) const {
   throw Error(file_->path().string() + ": missing tensor " + name);
 }
 
+namespace {
+bool resident(const ops::GemmWeightTensors& t) { return t.weight.data.buffer != VK_NULL_HANDLE; }
+
+// Into the entry a released name kept (release() says why), else a new one.
+template <class Map, class Value>
+Value& keep_in_cache(Map& cache, const std::string& name, Value&& v) {
+  auto it = cache.find(name);
+  if (it == cache.end()) return cache.emplace(name, std::move(v)).first->second;
+  it->second = std::move(v);
+  return it->second;
+}
+}  // namespace
+
+bool Weights::has_cached(const std::string& key) const {
+  auto it = cache_.find(key);
+  return it != cache_.end() && it->second.allocated();
+}
+
 const ops::GemmWeight& Weights::gemm(const std::string& name, quant::GemmLayout layout) {
-  if (auto it = gemm_cache_.find(name); it != gemm_cache_.end()) return it->second.weight;
+  if (auto it = gemm_cache_.find(name); it != gemm_cache_.end() && resident(it->second)) return it->second.weight;
   const std::string& path = file_->path().string();
   ops::GemmWeightTensors t;
   if (auto q = quant::find_quantized(*file_, name)) {
@@ -64,7 +82,7 @@ const ops::GemmWeight& Weights::gemm(const std::string& name, quant::GemmLayout 
     }
   }
   note_upload(name, t.weight.device_bytes());
-  return gemm_cache_.emplace(name, std::move(t)).first->second.weight;
+  return keep_in_cache(gemm_cache_, name, std::move(t)).weight;
 }
 
 // The device tensors of a GEMM weight, allocated but not read from the file: the first weight of
@@ -109,7 +127,7 @@ ops::GemmWeightTensors Weights::placeholder_gemm(const std::string& name, quant:
 }
 
 const Tensor& Weights::get(const std::string& name, const Shape& expected) {
-  if (auto it = cache_.find(name); it != cache_.end()) return it->second;
+  if (auto it = cache_.find(name); it != cache_.end() && it->second.allocated()) return it->second;
   const Shape s = shape(name);
   if (!expected.empty() && s != expected)
     throw Error(file_->path().string() + ": " + name + ": got " + shape_string(s) + ", expected " +
@@ -127,7 +145,7 @@ const Tensor& Weights::get(const std::string& name, const Shape& expected) {
     t.upload(ctx_, f.data(), f.size() * 4);
   }
   if (!placeholders_) file_->drop_pages(name);  // the mapping's pages are not needed once uploaded (host RSS)
-  return cache_.emplace(name, std::move(t)).first->second;
+  return keep_in_cache(cache_, name, std::move(t));
 }
 
 std::vector<float> Weights::host(const std::string& name) const {
@@ -136,11 +154,11 @@ std::vector<float> Weights::host(const std::string& name) const {
 }
 
 const Tensor& Weights::derived(const std::string& key, Shape shape, const std::vector<float>& values) {
-  if (auto it = cache_.find(key); it != cache_.end()) return it->second;
+  if (auto it = cache_.find(key); it != cache_.end() && it->second.allocated()) return it->second;
   if (int64_t(values.size()) != numel(shape)) throw Error("derived tensor " + key + ": size mismatch");
   Tensor t = Tensor::from_host(ctx_, std::move(shape), values.data(), key);
   note_upload(key, t.bytes());
-  return cache_.emplace(key, std::move(t)).first->second;
+  return keep_in_cache(cache_, key, std::move(t));
 }
 
 void Weights::note_upload(const std::string& name, uint64_t bytes) {
@@ -150,28 +168,25 @@ void Weights::note_upload(const std::string& name, uint64_t bytes) {
 }
 
 void Weights::release(const std::string& prefix) {
-  for (auto it = cache_.begin(); it != cache_.end();) {
-    if (it->first.rfind(prefix, 0) != 0) {
-      ++it;
-      continue;
-    }
+  // Entries are emptied, never erased: modules hold pointers to them (see weights.h).
+  for (auto it = cache_.lower_bound(prefix); it != cache_.end() && it->first.rfind(prefix, 0) == 0; ++it) {
+    if (!it->second.allocated()) continue;
     held_bytes_ -= it->second.bytes();
-    it = cache_.erase(it);
+    it->second = Tensor{};
   }
-  for (auto it = gemm_cache_.begin(); it != gemm_cache_.end();) {
-    if (it->first.rfind(prefix, 0) != 0) {
-      ++it;
-      continue;
-    }
+  for (auto it = gemm_cache_.lower_bound(prefix); it != gemm_cache_.end() && it->first.rfind(prefix, 0) == 0; ++it) {
+    if (!resident(it->second)) continue;
     held_bytes_ -= it->second.weight.device_bytes();
-    it = gemm_cache_.erase(it);
+    it->second = ops::GemmWeightTensors{};
   }
 }
 
 size_t Weights::device_bytes() const {
   size_t n = 0;
-  for (auto& [name, t] : cache_) n += t.bytes();
-  for (auto& [name, t] : gemm_cache_) n += t.weight.device_bytes();
+  for (auto& [name, t] : cache_)
+    if (t.allocated()) n += t.bytes();
+  for (auto& [name, t] : gemm_cache_)
+    if (resident(t)) n += t.weight.device_bytes();
   return n;
 }
 

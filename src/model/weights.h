@@ -39,10 +39,14 @@ class Weights {
   // A tensor computed on the host from checkpoint values (packed qk-norm params, the
   // interpolated pos embed, special tokens), cached under `key` like a checkpoint tensor.
   const Tensor& derived(const std::string& key, Shape shape, const std::vector<float>& values);
-  bool has_cached(const std::string& key) const { return cache_.count(key) != 0; }
+  bool has_cached(const std::string& key) const;
   Context& ctx() const { return ctx_; }
 
-  // Drops cached device tensors whose name starts with `prefix` (memory-lean inference).
+  // Frees the cached device tensors whose name starts with `prefix` (memory-lean inference).
+  // Modules keep pointers to what get()/gemm()/derived() returned, so the entries stay: a
+  // released one is an empty Tensor (or a GemmWeight without buffers), which a dispatch refuses
+  // with an Error instead of reading freed memory, and the next get() of that name uploads into
+  // the same entry, so every pointer to it is valid again.
   void release(const std::string& prefix);
 
   // Streaming: modules load their weights just before they run and release them

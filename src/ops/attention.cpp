@@ -99,11 +99,14 @@ void attention(Recorder& rec, const AttentionShape& s, const HeadRows& q, const 
   require(ctx.caps().subgroup_shuffle, "attention", "the device lacks subgroup shuffles");
   const uint32_t S = subgroup_width(ctx);
   const uint32_t rows = queries_per_group(ctx);
+  // One workgroup is one subgroup of S lanes and the shader shuffles across all of them: the
+  // size is pinned and every lane must be there (Context::kernel refuses devices that cannot).
   const Kernel& kern = ctx.kernel({"attention",
                                    {BindingKind::UniformTexel, BindingKind::UniformTexel, BindingKind::UniformTexel, BindingKind::Storage},
                                    sizeof(AttentionPush),
                                    {S, rows, uint32_t(s.head_dim), keys_per_lane(ctx)},
-                                   S});
+                                   S,
+                                   /*require_full_subgroups=*/true});
   const VkFormat f = VK_FORMAT_R32G32B32A32_SFLOAT;
   // Q, K and V are texel buffers (bound whole: every query reads all keys); the output binding
   // is split by batches, or by query rows within a batch when one batch is larger than a binding.

@@ -2,7 +2,6 @@
 # -> ground-truth evaluation) as a library, so the CLI, the demo and the tests share it.
 add_library(vge_pipeline STATIC
   weights_locator.cpp
-  staged_output_dir.cpp
   frame_choice.cpp
   frame_geometry.cpp
   point_cloud_builder.cpp

@@ -10,7 +10,8 @@
 #include "eval/sweep.h"
 #include "io/atomic_file.h"
 #include "io/dataset.h"
-#include "pipeline/staged_output_dir.h"
+#include "io/output_rule.h"
+#include "io/staged_output_dir.h"
 #include "pipeline/weights_locator.h"
 #include "runtime/context.h"
 #include "select/contact_sheet.h"
@@ -21,6 +22,7 @@
 namespace vge::pipeline {
 
 namespace fs = std::filesystem;
+using io::StagedOutputDir;
 
 namespace {
 
@@ -187,8 +189,9 @@ DemoResult run_demo(const DemoOptions& o, const DemoCallbacks& cb, Context* ctx)
   const auto t0 = std::chrono::steady_clock::now();
   std::error_code ec;
   if (!fs::is_directory(o.data, ec)) throw Error(o.data.string() + ": the demo sequence is missing (pass --data DIR)");
-  // The demo replaces its own earlier output without asking (demo.json marks it), never another folder.
-  StagedOutputDir dir(o.out, true, "demo.json");
+  io::note_input(o.data);
+  // With --overwrite the demo replaces its own earlier output (demo.json marks it), never another folder.
+  StagedOutputDir dir(o.out, o.overwrite, "demo.json");
   try {
     return run_in(o, cb, ctx, dir, t0);
   } catch (const io::IoError& e) {

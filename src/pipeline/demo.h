@@ -34,6 +34,7 @@ struct DemoOptions {
   // shipped sequence has one frame without) whichever kcenter picks.
   int64_t reconstruct_frames = 4;
   int target_size = 518;
+  bool overwrite = false;         // replace an earlier demo folder (only one: demo.json marks it)
 };
 
 struct DemoCallbacks {

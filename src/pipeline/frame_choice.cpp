@@ -46,7 +46,7 @@ void check_strategy(const std::string& strategy) {
   try {
     select::parse_strategy(strategy);
   } catch (const Error&) {
-    throw Error("--select " + strategy + ": expected kcenter, kmeans, uniform, random, online-kcenter or all");
+    throw UsageError("--select " + strategy + ": expected kcenter, kmeans, uniform, random, online-kcenter or all");
   }
 }
 
@@ -54,7 +54,7 @@ FrameChoice choose_frames(const FrameChoiceOptions& o, Context* gpu, const fs::p
                           const std::function<void(int64_t)>& progress, const io::WarningSink& warn) {
   check_strategy(o.strategy);
   const bool all = o.strategy == "all";
-  if (!all && o.frames < 1) throw Error("--frames " + std::to_string(o.frames) + ": must be at least 1");
+  if (!all && o.frames < 1) throw UsageError("--frames " + std::to_string(o.frames) + ": must be at least 1");
   auto source = io::FrameSource::open(o.input, {o.stride, o.strict, warn});
 
   FrameChoice c;

@@ -10,7 +10,7 @@ namespace vge::pipeline {
 PointSource parse_point_source(const std::string& s) {
   if (s == "depth") return PointSource::DepthUnprojection;
   if (s == "points") return PointSource::PointHead;
-  throw Error("--points-from " + s + ": expected depth (depth map + camera) or points (the point head)");
+  throw UsageError("--points-from " + s + ": expected depth (depth map + camera) or points (the point head)");
 }
 
 const char* point_source_name(PointSource s) {

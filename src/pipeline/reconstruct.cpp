@@ -7,18 +7,21 @@
 #include <memory>
 
 #include "io/atomic_file.h"
+#include "io/output_rule.h"
+#include "io/staged_output_dir.h"
 #include "model/residency.h"
 #include "model/residency_json.h"
 #include "pipeline/first_run_shaders.h"
 #include "pipeline/ground_truth_eval.h"
-#include "pipeline/staged_output_dir.h"
 #include "pipeline/vggt_run.h"
 #include "runtime/context.h"
+#include "vggt_edge/interrupt.h"
 #include "vggt_edge/version.h"
 
 namespace vge::pipeline {
 
 namespace fs = std::filesystem;
+using io::StagedOutputDir;
 
 namespace {
 
@@ -29,6 +32,7 @@ class StageClock {
  public:
   explicit StageClock(const ReconstructCallbacks& cb) : cb_(cb) {}
   void begin(const std::string& stage) {
+    throw_if_stopped("reconstruct, before " + stage);  // between stages: a safe point
     stage_ = stage;
     t0_ = Clock::now();
     if (cb_.stage_begin) cb_.stage_begin(stage);
@@ -67,21 +71,21 @@ void validate_options(const ReconstructOptions& o) {
   std::error_code ec;
   if (!fs::exists(o.input, ec)) throw Error(o.input.string() + ": no such file or folder");
   if (o.target_size < 14 || o.target_size % 14)
-    throw Error("--target-size " + std::to_string(o.target_size) + ": must be a positive multiple of 14 (the patch size)");
+    throw UsageError("--target-size " + std::to_string(o.target_size) + ": must be a positive multiple of 14 (the patch size)");
   if (o.heads.track && o.track_points < 1)
-    throw Error("--track-points " + std::to_string(o.track_points) + ": must be at least 1");
-  if (!o.heads.camera) throw Error("--heads " + o.heads.to_string() + ": reconstruct needs the camera head (cameras, trajectory)");
+    throw UsageError("--track-points " + std::to_string(o.track_points) + ": must be at least 1");
+  if (!o.heads.camera) throw UsageError("--heads " + o.heads.to_string() + ": reconstruct needs the camera head (cameras, trajectory)");
   if (o.cloud.source == PointSource::DepthUnprojection && !o.heads.depth)
-    throw Error("--heads " + o.heads.to_string() + ": points from depth need the depth head (or --points-from points)");
+    throw UsageError("--heads " + o.heads.to_string() + ": points from depth need the depth head (or --points-from points)");
   if (o.cloud.source == PointSource::PointHead && !o.heads.point)
-    throw Error("--heads " + o.heads.to_string() + ": --points-from points needs the point head");
+    throw UsageError("--heads " + o.heads.to_string() + ": --points-from points needs the point head");
   if (!(o.cloud.percentile >= 0 && o.cloud.percentile <= 100))
-    throw Error("--conf-percentile " + std::to_string(o.cloud.percentile) + ": must be in [0, 100]");
+    throw UsageError("--conf-percentile " + std::to_string(o.cloud.percentile) + ": must be in [0, 100]");
   if (o.residency != "auto" && o.residency != "stream" && o.residency != "resident")
-    throw Error("--weights-residency " + o.residency + ": auto, stream or resident");
+    throw UsageError("--weights-residency " + o.residency + ": auto, stream or resident");
   check_strategy(o.frames.strategy);
   if (o.frames.strategy != "all" && o.frames.frames < 1)
-    throw Error("--frames " + std::to_string(o.frames.frames) + ": must be at least 1");
+    throw UsageError("--frames " + std::to_string(o.frames.frames) + ": must be at least 1");
 }
 
 namespace {
@@ -233,6 +237,7 @@ ReconstructResult reconstruct(const ReconstructOptions& o, const ReconstructCall
   validate_options(o);
   StageClock clock(cb);
   clock.begin("checks");
+  for (const auto& in : {o.input, o.weights, o.config}) io::note_input(in);
   // First, so an unwritable or occupied --out fails before any work.
   StagedOutputDir dir(o.out, o.overwrite, "report.json");
   try {

@@ -57,7 +57,7 @@ struct ReconstructResult {
 ReconstructResult reconstruct(const ReconstructOptions& options, const ReconstructCallbacks& callbacks = {},
                               Context* ctx = nullptr);
 
-// Options a front end got from the user that cannot work, as one vge::Error (before any work).
+// Options a front end got from the user that cannot work, as one vge::UsageError (before any work).
 void validate_options(const ReconstructOptions& options);
 
 }  // namespace vge::pipeline

@@ -16,7 +16,7 @@ const model::HeadSet kCameraOnly = {true, false, false, false};
 SubsetCameraScorer::SubsetCameraScorer(std::vector<io::DatasetFrame> pool, const SubsetCameraOptions& o, Context* ctx)
     : pool_(std::move(pool)), options_(o) {
   if (o.target_size < 14 || o.target_size % 14)
-    throw Error("--target-size " + std::to_string(o.target_size) + ": must be a positive multiple of 14 (the patch size)");
+    throw UsageError("--target-size " + std::to_string(o.target_size) + ": must be a positive multiple of 14 (the patch size)");
   for (const auto& f : pool_)
     if (!f.gt) throw Error("internal: sweep frame " + f.image.string() + " has no ground truth");
   checkpoint_ = open_checkpoint(o.weights, o.config, kCameraOnly);

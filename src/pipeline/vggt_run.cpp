@@ -11,7 +11,7 @@ OpenedCheckpoint open_checkpoint(const std::filesystem::path& weights, const std
   OpenedCheckpoint c;
   c.cfg = config.empty() ? model::vggt_1b_config() : model::load_config(config);
   if (!c.cfg.enabled_heads().contains(heads))
-    throw Error("--heads " + heads.to_string() + ": the model config enables only " + c.cfg.enabled_heads().to_string());
+    throw UsageError("--heads " + heads.to_string() + ": the model config enables only " + c.cfg.enabled_heads().to_string());
   c.file = std::make_shared<io::SafetensorsFile>(weights);
   model::require_valid_checkpoint(*c.file, model::checkpoint_spec(c.cfg), heads);
   return c;

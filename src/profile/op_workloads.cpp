@@ -38,7 +38,7 @@ std::vector<int64_t> parse_dims(const std::string& op, const std::string& text, 
     d.push_back(v);
   }
   if (!ok || d.size() != dflt.size())
-    throw Error("--shape " + text + " for --op " + op + ": expected " + form + " (positive integers)");
+    throw UsageError("--shape " + text + " for --op " + op + ": expected " + form + " (positive integers)");
   return d;
 }
 
@@ -143,7 +143,7 @@ OpWorkload make_op_workload(Context& ctx, const std::string& op, const std::stri
   if (it == factories().end()) {
     std::string known;
     for (const auto& n : workload_ops()) known += (known.empty() ? "" : ", ") + n;
-    throw Error("--op " + op + ": unknown op (known: " + known + ")");
+    throw UsageError("--op " + op + ": unknown op (known: " + known + ")");
   }
   return it->second(ctx, op, shape);
 }

@@ -8,8 +8,9 @@
 // the host time of its submit plus their offset from the submission's first timestamp, so
 // GPU work lands right after the host call that submitted it. A submission that would
 // overlap the previous one (clock skew) is shifted later; a dispatch whose begin timestamp
-// precedes the previous end (a TOP_OF_PIPE write that did not wait, as real GPUs may do)
-// starts at that end, so each track is monotonic and free of overlaps.
+// still precedes the previous end (the recorder writes it at COMPUTE_SHADER after the barrier,
+// so only a driver's coarse timestamps can do this) starts at that end, so each track is
+// monotonic and free of overlaps.
 #include <string>
 #include <vector>
 

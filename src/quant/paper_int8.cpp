@@ -6,8 +6,12 @@
 #include <fstream>
 #include <nlohmann/json.hpp>
 
+#include "io/atomic_file.h"
+#include "io/output_rule.h"
 #include "io/safetensors.h"
 #include "io/safetensors_writer.h"
+#include "io/staged_output_dir.h"
+#include "vggt_edge/interrupt.h"
 
 namespace vge::quant {
 
@@ -57,8 +61,12 @@ std::string file_for(const std::string& name) { return "tensors/" + name + ".saf
 
 PaperInt8Report quantize_paper_int8(const fs::path& in, const fs::path& out_dir, const PaperInt8Options& o) {
   const auto t0 = std::chrono::steady_clock::now();
+  io::note_input(in);
   io::SafetensorsFile src(in);
-  fs::create_directories(out_dir / "tensors");
+  // The folder appears only when complete (a killed run leaves no half folder that looks done).
+  io::StagedOutputDir staged(out_dir, o.overwrite, "manifest.json");
+  const fs::path stage = staged.staging();
+  fs::create_directories(stage / "tensors");
   nlohmann::ordered_json manifest;
   manifest["scheme"] = "paper-int8";
   manifest["source"] = in.filename().string();
@@ -145,7 +153,7 @@ PaperInt8Report quantize_paper_int8(const fs::path& in, const fs::path& out_dir,
       rep.int8_params += n;
       ++rep.int8_tensors;
     }
-    const fs::path file = out_dir / file_for(name);
+    const fs::path file = stage / file_for(name);
     io::write_safetensors(file, parts);
     e["file"] = file_for(name);
     e["bytes"] = fs::file_size(file);
@@ -153,22 +161,25 @@ PaperInt8Report quantize_paper_int8(const fs::path& in, const fs::path& out_dir,
     entries.push_back(std::move(e));
     src.drop_pages(name);
     if (o.progress) o.progress(++done, src.size(), name);
+    throw_if_stopped("quantizing " + name);
   }
   rep.tensors = src.size();
   manifest["totals"] = {{"parameters", rep.total_params}, {"int8_parameters", rep.int8_params},
                         {"fp32_parameters", rep.fp32_params}, {"int8_tensors", rep.int8_tensors},
                         {"tensors", rep.tensors}, {"tensor_file_bytes", rep.disk_bytes}};
-  {
-    std::ofstream m(out_dir / "manifest.json");
-    m << manifest.dump(1) << "\n";
-    if (!m) throw Error((out_dir / "manifest.json").string() + ": write failed");
+  try {
+    io::write_file_atomic(stage / "manifest.json", manifest.dump(1) + "\n");
+    rep.disk_bytes += fs::file_size(stage / "manifest.json");
+    staged.commit();
+  } catch (const io::IoError& e) {
+    throw io::IoError(staged.explain_failure(e.what()));
   }
-  rep.disk_bytes += fs::file_size(out_dir / "manifest.json");
   rep.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return rep;
 }
 
-void reconstruct_paper_int8(const fs::path& dir, const fs::path& out_file) {
+void reconstruct_paper_int8(const fs::path& dir, const fs::path& out_file, bool overwrite) {
+  io::note_input(dir);
   std::ifstream mf(dir / "manifest.json");
   if (!mf) throw Error((dir / "manifest.json").string() + ": cannot open (not a paper-int8 folder?)");
   const auto manifest = nlohmann::json::parse(mf);
@@ -177,7 +188,7 @@ void reconstruct_paper_int8(const fs::path& dir, const fs::path& out_file) {
   for (const auto& e : manifest["tensors"])
     decls.push_back({e["name"].get<std::string>(), e["reconstruct"] == "fp16" ? DType::F16 : DType::F32,
                      e["shape"].get<Shape>()});
-  io::SafetensorsWriter out(out_file, decls, {{"vggt_edge.reconstructed_from", "paper-int8"}});
+  io::SafetensorsWriter out(out_file, decls, {{"vggt_edge.reconstructed_from", "paper-int8"}}, overwrite);
   for (const auto& e : manifest["tensors"]) {
     const std::string name = e["name"];
     io::SafetensorsFile f(dir / e["file"].get<std::string>());

@@ -36,6 +36,7 @@ struct PaperInt8Options {
   double max_outlier_ratio = 1e-3;
   double mean_threshold = 0.1;
   bool per_tensor_scale = false;
+  bool overwrite = false;  // replace an earlier paper-int8 folder (manifest.json marks it)
   std::function<void(size_t, size_t, const std::string&)> progress;
 };
 
@@ -50,6 +51,7 @@ PaperInt8Report quantize_paper_int8(const std::filesystem::path& in, const std::
                                     const PaperInt8Options& options);
 
 // OUT (a paper-int8 folder) → one safetensors checkpoint of Ŵ (FP16 for INT8 tensors, FP32 else).
-void reconstruct_paper_int8(const std::filesystem::path& dir, const std::filesystem::path& out_file);
+void reconstruct_paper_int8(const std::filesystem::path& dir, const std::filesystem::path& out_file,
+                            bool overwrite = false);
 
 }  // namespace vge::quant

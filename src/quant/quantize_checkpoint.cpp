@@ -3,8 +3,10 @@
 #include <chrono>
 #include <cstring>
 
+#include "io/output_rule.h"
 #include "io/safetensors_writer.h"
 #include "quant/weight_quant.h"
+#include "vggt_edge/interrupt.h"
 
 namespace vge::quant {
 
@@ -68,6 +70,7 @@ QuantizeReport quantize_checkpoint(const std::filesystem::path& in, const std::f
   const auto t0 = std::chrono::steady_clock::now();
   if (o.scheme == Scheme::Int4 && (o.group <= 0 || o.group % 32 != 0))
     throw Error("quantize: int4 group must be 32, 64 or 128 (a multiple of 32), got " + std::to_string(o.group));
+  io::note_input(in);
   io::SafetensorsFile src(in);
   if (is_quantized_file(src)) throw Error(in.string() + ": already a quantised file");
 
@@ -84,7 +87,7 @@ QuantizeReport quantize_checkpoint(const std::filesystem::path& in, const std::f
   QuantizeReport rep;
   const std::vector<io::TensorDecl> decls = quantized_declarations(source, o, meta, &rep);
   for (const auto& name : src.names()) rep.source_bytes += src.info(name).bytes();
-  io::SafetensorsWriter w(out, decls, meta);
+  io::SafetensorsWriter w(out, decls, meta, o.overwrite);
   size_t done = 0;
   std::vector<float> values;
   for (const auto& name : src.names()) {
@@ -114,6 +117,7 @@ QuantizeReport quantize_checkpoint(const std::filesystem::path& in, const std::f
     }
     src.drop_pages(name);  // host RSS stays bounded by the tensor at hand
     if (o.progress) o.progress(++done, src.size(), name);
+    throw_if_stopped("quantizing " + name);
   }
   w.commit();
   rep.output_bytes = w.file_bytes();

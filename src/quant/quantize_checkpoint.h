@@ -27,6 +27,7 @@ struct QuantizeOptions {
   // Weights below this stay fp32 (e.g. the camera head's embed_pose [.., 9]): they are a few
   // KB, and odd K there would take the slower generic kernel path.
   int64_t min_params = 16384;
+  bool overwrite = false;  // replace an existing `out` (never the input: io/output_rule.h)
   // Called after each tensor: (tensors done, tensors total, name).
   std::function<void(size_t, size_t, const std::string&)> progress;
 };

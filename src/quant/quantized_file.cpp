@@ -1,5 +1,6 @@
 #include "quant/quantized_file.h"
 
+#include <charconv>
 #include <sstream>
 
 namespace vge::quant {
@@ -58,6 +59,22 @@ std::vector<float> to_gemm_order(std::vector<float> w, const Shape& s, GemmLayou
   return out;
 }
 
+namespace {
+
+// Dimensions and group sizes come from a file's metadata: any text. Each must be a plain
+// positive decimal, and their product (with the group size added, as the group count does)
+// must stay far inside int64 so no later size computation overflows.
+constexpr int64_t kMaxMetadataCount = int64_t(1) << 48;
+
+std::optional<int64_t> positive_count(std::string_view text) {
+  int64_t v = 0;
+  const auto [end, ec] = std::from_chars(text.data(), text.data() + text.size(), v);
+  if (ec != std::errc() || end != text.data() + text.size() || v < 1 || v > kMaxMetadataCount) return std::nullopt;
+  return v;
+}
+
+}  // namespace
+
 std::optional<std::string> quantized_owner(const io::SafetensorsFile& file, const std::string& t, bool* primary) {
   for (const char* suffix : {".q8", ".scale", ".mean", ".q4", ".q4_groups"}) {
     const std::string sfx = suffix;
@@ -82,6 +99,9 @@ std::optional<QuantizedWeight> find_quantized(const io::SafetensorsFile& file, c
   auto fail = [&](const std::string& what) -> Error {
     return Error(file.path().string() + ": quantised weight " + w + ": " + what);
   };
+  auto bad_shape = [&](const std::string& dims, const std::string& why) -> Error {
+    return fail("metadata " + it->first + ": shape '" + dims + "' " + why);
+  };
   QuantizedWeight q;
   // "<layout> <d0>x<d1>x..."
   std::istringstream in(it->second);
@@ -91,14 +111,19 @@ std::optional<QuantizedWeight> find_quantized(const io::SafetensorsFile& file, c
   else if (layout == "conv2d") q.layout = GemmLayout::Conv2d;
   else if (layout == "conv_transpose2d") q.layout = GemmLayout::ConvTranspose2d;
   else throw fail("unknown layout '" + layout + "'");
-  for (size_t p = 0; p < dims.size();) {
+  int64_t count = 1;
+  for (size_t p = 0; p <= dims.size();) {
     size_t e = dims.find('x', p);
     if (e == std::string::npos) e = dims.size();
-    q.original.push_back(std::stoll(dims.substr(p, e - p)));
+    const auto d = positive_count(std::string_view(dims).substr(p, e - p));
+    if (!d) throw bad_shape(dims, "is not positive integers (up to 2^48) joined by 'x', e.g. 1024x3x14x14");
+    if (__builtin_mul_overflow(count, *d, &count) || count > kMaxMetadataCount)
+      throw bad_shape(dims, "has more than 2^48 elements");
+    q.original.push_back(*d);
     p = e + 1;
   }
-  if (q.original.empty() || (q.layout != GemmLayout::Linear && q.original.size() != 4))
-    throw fail("bad shape '" + dims + "' for layout " + layout);
+  if (q.layout != GemmLayout::Linear && q.original.size() != 4)
+    throw bad_shape(dims, "is not 4-D, as layout " + layout + " needs");
   const Shape g = gemm_shape(q.original, q.layout);
   q.N = g[0];
   q.K = g[1];
@@ -122,7 +147,9 @@ std::optional<QuantizedWeight> find_quantized(const io::SafetensorsFile& file, c
     if (!gi || gi->shape.size() != 2 || gi->shape[1] < 1) throw fail("missing or malformed " + q4_groups_name(w));
     auto git = meta.find(kGroupKey);
     if (git == meta.end()) throw fail("int4 file without " + kGroupKey);
-    q.group = std::stoll(git->second);
+    const auto group = positive_count(git->second);
+    if (!group) throw fail("metadata " + kGroupKey + " '" + git->second + "' is not a positive group size");
+    q.group = *group;
     expect(q4_groups_name(w), DType::I32, {q.N, (q.K + q.group - 1) / q.group});
   } else {
     throw fail("neither " + q8_name(w) + " nor " + q4_name(w) + " present");

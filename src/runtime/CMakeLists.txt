@@ -9,6 +9,7 @@ add_library(vge_runtime STATIC
   kernel_options.cpp
   memory.cpp
   recorder.cpp
+  submit.cpp
   tensor.cpp
   shader_registry.cpp)
 target_include_directories(vge_runtime PUBLIC ${PROJECT_SOURCE_DIR}/src ${PROJECT_SOURCE_DIR}/include)

@@ -1,6 +1,7 @@
 #include "runtime/context.h"
 
 #include <algorithm>
+#include <cstdio>
 #include <cstdlib>
 #include <cstring>
 #include <sstream>
@@ -29,7 +30,7 @@ std::vector<DeviceCaps> Context::enumerate(const Instance& instance) {
 }
 
 Context::Context(const ContextOptions& options) : kernel_options_(options.kernels) {
-  instance_ = std::make_unique<Instance>(InstanceOptions{options.validation});
+  instance_ = std::make_unique<Instance>(InstanceOptions{options.validation, options.sync_validation});
   auto physicals = instance_->physical_devices();
   std::vector<DeviceCaps> all;
   for (VkPhysicalDevice pd : physicals) all.push_back(query_device_caps(instance_->handle(), pd));
@@ -39,6 +40,7 @@ Context::Context(const ContextOptions& options) : kernel_options_(options.kernel
   device_index_ = choose_device(all, spec);
   physical_ = physicals[device_index_];
   caps_ = all[device_index_];
+  fence_timeout_s_ = options.fence_timeout_s.value_or(default_fence_timeout_s(caps_));
   create_device();
   allocator_ = std::make_unique<Allocator>(device_, physical_, caps_);
 }
@@ -131,7 +133,9 @@ void Context::create_device() {
 }
 
 Context::~Context() {
-  if (device_) VGE_VK_CHECK_NOTHROW(vkDeviceWaitIdle(device_));  // a destructor: logged, not thrown
+  // A destructor: logged, not thrown. A device that timed out may never become idle: not waited for
+  // (what it still runs may touch what is destroyed below; the process is on its way out).
+  if (device_ && !device_lost()) VGE_VK_CHECK_NOTHROW(vkDeviceWaitIdle(device_));
   for (auto& [key, k] : kernels_) {
     vkDestroyPipeline(device_, k->pipeline, nullptr);
     vkDestroyPipelineLayout(device_, k->layout, nullptr);
@@ -153,6 +157,7 @@ const Kernel& Context::kernel(const KernelSpec& spec) {
     throw Error("kernel " + spec.shader + " needs " + std::to_string(spec.push_size) +
                 " bytes of push constants; the device allows " +
                 std::to_string(caps_.max_push_constants_size));
+  if (spec.require_full_subgroups) require_full_subgroups_supported(caps_, spec.shader);
   // Look the SPIR-V up before creating anything, so an unknown shader leaks nothing.
   const auto words = shaders::spirv(spec.shader);
   auto k = std::make_unique<Kernel>();
@@ -218,7 +223,7 @@ const Kernel& Context::kernel(const KernelSpec& spec) {
     sub.requiredSubgroupSize = spec.required_subgroup_size;
     ci.stage.pNext = &sub;
   }
-  if (spec.require_full_subgroups && caps_.compute_full_subgroups)
+  if (spec.require_full_subgroups)
     ci.stage.flags |= VK_PIPELINE_SHADER_STAGE_CREATE_REQUIRE_FULL_SUBGROUPS_BIT_EXT;
   ci.layout = k->layout;
   VkResult r = vkCreateComputePipelines(device_, pipeline_cache_, 1, &ci, nullptr, &k->pipeline);
@@ -244,14 +249,51 @@ VkCommandBuffer Context::begin_one_shot() {
 }
 
 void Context::end_one_shot(VkCommandBuffer cb) {
-  VGE_VK_CHECK(vkEndCommandBuffer(cb));
+  try {
+    VGE_VK_CHECK(vkEndCommandBuffer(cb));
+    submit_and_wait(cb, fence_, "a staging copy");
+  } catch (const DeviceTimeout&) {
+    throw;  // still pending on the device: freeing it would be invalid (the pool takes it at the end)
+  } catch (...) {
+    free_one_shot(cb);
+    throw;
+  }
+  free_one_shot(cb);
+}
+
+void Context::free_one_shot(VkCommandBuffer cb) noexcept { vkFreeCommandBuffers(device_, command_pool_, 1, &cb); }
+
+void Context::submit_and_wait(VkCommandBuffer cb, VkFence fence, const std::string& what) {
+  if (device_lost()) throw DeviceTimeout("cannot submit " + what + ": " + lost_);
   VkSubmitInfo si{VK_STRUCTURE_TYPE_SUBMIT_INFO};
   si.commandBufferCount = 1;
   si.pCommandBuffers = &cb;
-  VGE_VK_CHECK(vkResetFences(device_, 1, &fence_));
-  VGE_VK_CHECK(vkQueueSubmit(queue_, 1, &si, fence_));
-  VGE_VK_CHECK(vkWaitForFences(device_, 1, &fence_, VK_TRUE, UINT64_MAX));
-  vkFreeCommandBuffers(device_, command_pool_, 1, &cb);
+  VGE_VK_CHECK(vkResetFences(device_, 1, &fence));
+  if (faults_.fail_submits > 0) {
+    --faults_.fail_submits;
+    vk_check(faults_.submit_result, "vkQueueSubmit (injected by a test)");
+  }
+  VkResult r = vkQueueSubmit(queue_, 1, &si, fence);
+  if (r == VK_ERROR_DEVICE_LOST) {
+    lost_ = "the device was lost (VK_ERROR_DEVICE_LOST at vkQueueSubmit)";
+    throw DeviceTimeout("vkQueueSubmit of " + what + ": " + lost_);
+  }
+  VGE_VK_CHECK(r);
+  r = vkWaitForFences(device_, 1, &fence, VK_TRUE, fence_timeout_ns(fence_timeout_s_));
+  if (r == VK_SUCCESS && faults_.time_out_next_wait) {
+    faults_.time_out_next_wait = false;
+    r = VK_TIMEOUT;
+  }
+  if (r == VK_TIMEOUT || r == VK_ERROR_DEVICE_LOST) {
+    char secs[32];
+    std::snprintf(secs, sizeof secs, "%g", fence_timeout_s_);
+    lost_ = r == VK_TIMEOUT ? std::string("the device did not finish ") + what + " within " + secs +
+                                  " s: it looks hung (raise VGGT_EDGE_FENCE_TIMEOUT_S if the work is just slow; "
+                                  "0 waits forever)"
+                            : "the device was lost (VK_ERROR_DEVICE_LOST) while running " + what;
+    throw DeviceTimeout(caps_.name + ": " + lost_);
+  }
+  VGE_VK_CHECK(r);
 }
 
 namespace {

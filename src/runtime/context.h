@@ -8,6 +8,7 @@
 #include <functional>
 #include <map>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -16,6 +17,7 @@
 #include "runtime/kernel_options.h"
 #include "runtime/memory.h"
 #include "runtime/pipeline.h"
+#include "runtime/submit.h"
 
 namespace vge {
 
@@ -23,6 +25,11 @@ struct ContextOptions {
   bool validation = validation_requested();  // VGGT_EDGE_VALIDATE=1
   std::string device;                        // default: VGGT_EDGE_DEVICE, else automatic
   KernelOptions kernels = KernelOptions::from_environment();  // VGGT_EDGE_GEMM_KERNEL, ... (read once)
+  // Seconds one submission may take (0: forever); none: default_fence_timeout_s(device).
+  std::optional<double> fence_timeout_s = fence_timeout_from_environment();  // VGGT_EDGE_FENCE_TIMEOUT_S
+  // Synchronization validation (hazards between dispatches, copies and submissions) on top of the
+  // core checks; needs `validation`. VGGT_EDGE_VALIDATE_SYNC=1.
+  bool sync_validation = sync_validation_requested();
 };
 
 class Context {
@@ -64,17 +71,35 @@ class Context {
   void upload(const BufferSpan& dst, const void* src, VkDeviceSize bytes);
   void download(const BufferSpan& src, void* dst, VkDeviceSize bytes);
 
-  // Records with `fn`, submits once and waits (used for staging copies).
+  // Records with `fn`, submits once and waits (used for staging copies). The command buffer is
+  // freed on every path, also when `fn` or the submission throws.
   template <class Fn>
   void submit_now(Fn&& fn) {
     VkCommandBuffer cb = begin_one_shot();
-    fn(cb);
+    try {
+      fn(cb);
+    } catch (...) {
+      free_one_shot(cb);
+      throw;
+    }
     end_one_shot(cb);
   }
+
+  // Submits `cb` (ended) and waits for `fence` (reset here) with the fence timeout. Throws
+  // vge::Error when the submission fails (nothing ran: the caller may reset and reuse `cb`), and
+  // DeviceTimeout when the device does not finish or is lost (`what` names the work); the context
+  // then refuses later submissions, since unfinished work may still use its memory.
+  void submit_and_wait(VkCommandBuffer cb, VkFence fence, const std::string& what);
+  // The device timed out or was lost: nothing more can be submitted.
+  bool device_lost() const { return !lost_.empty(); }
+  double fence_timeout_s() const { return fence_timeout_s_; }
+  // Test hook (runtime/submit.h): makes the next submissions fail or time out.
+  void inject_for_testing(const SubmitFaults& faults) { faults_ = faults; }
 
  private:
   VkCommandBuffer begin_one_shot();
   void end_one_shot(VkCommandBuffer cb);
+  void free_one_shot(VkCommandBuffer cb) noexcept;
   void create_device();
   void staging_copy(const BufferSpan& device_span, void* host, VkDeviceSize bytes, bool to_device);
 
@@ -92,6 +117,9 @@ class Context {
   std::vector<bool> enabled_features_;
   KernelOptions kernel_options_;
   std::function<void(const KernelSpec&)> kernel_observer_;
+  double fence_timeout_s_ = 0;
+  std::string lost_;  // why the device is unusable (empty: it is fine)
+  SubmitFaults faults_;
 };
 
 }  // namespace vge

@@ -291,4 +291,10 @@ nlohmann::json to_json(const DeviceCaps& c) {
   };
 }
 
+void require_full_subgroups_supported(const DeviceCaps& caps, const std::string& kernel) {
+  if (caps.compute_full_subgroups) return;
+  throw Error("kernel " + kernel + " needs every subgroup of its workgroups full, which " + caps.name +
+              " cannot guarantee (no computeFullSubgroups of VK_EXT_subgroup_size_control, core in Vulkan 1.3)");
+}
+
 }  // namespace vge

@@ -92,4 +92,10 @@ DeviceCaps query_device_caps(VkInstance instance, VkPhysicalDevice pd);
 
 nlohmann::json to_json(const DeviceCaps& caps);
 
+// For kernels written for whole subgroups (KernelSpec::require_full_subgroups: attention's one
+// subgroup per workgroup, cooperative matrices): throws vge::Error naming the kernel and the
+// device when it cannot promise full subgroups (computeFullSubgroups, core in Vulkan 1.3), since
+// without it lanes may be missing and the kernel's shuffles would read garbage.
+void require_full_subgroups_supported(const DeviceCaps& caps, const std::string& kernel);
+
 }  // namespace vge

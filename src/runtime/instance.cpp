@@ -22,11 +22,12 @@ bool has_layer(const char* name) {
   return false;
 }
 
-bool has_instance_extension(const char* name) {
+// `layer`: the extensions that layer provides; null: the loader's and drivers'.
+bool has_instance_extension(const char* name, const char* layer = nullptr) {
   uint32_t n = 0;
-  VGE_VK_CHECK(vkEnumerateInstanceExtensionProperties(nullptr, &n, nullptr));
+  VGE_VK_CHECK(vkEnumerateInstanceExtensionProperties(layer, &n, nullptr));
   std::vector<VkExtensionProperties> exts(n);
-  VGE_VK_CHECK(vkEnumerateInstanceExtensionProperties(nullptr, &n, exts.data()));
+  VGE_VK_CHECK(vkEnumerateInstanceExtensionProperties(layer, &n, exts.data()));
   exts.resize(n);
   for (auto& e : exts)
     if (std::strcmp(e.extensionName, name) == 0) return true;
@@ -40,10 +41,15 @@ std::atomic<int> g_process_messages{0};
 
 int Instance::process_validation_messages() { return g_process_messages.load(); }
 
-bool validation_requested() {
-  const char* v = std::getenv("VGGT_EDGE_VALIDATE");
+namespace {
+bool env_flag(const char* name) {
+  const char* v = std::getenv(name);
   return v && *v && std::strcmp(v, "0") != 0;
 }
+}  // namespace
+
+bool validation_requested() { return env_flag("VGGT_EDGE_VALIDATE"); }
+bool sync_validation_requested() { return env_flag("VGGT_EDGE_VALIDATE_SYNC"); }
 
 Instance::Instance(const InstanceOptions& options) {
   uint32_t loader_version = VK_API_VERSION_1_0;
@@ -65,6 +71,11 @@ Instance::Instance(const InstanceOptions& options) {
     if (!has_instance_extension(VK_EXT_DEBUG_UTILS_EXTENSION_NAME))
       throw Error("validation requested but VK_EXT_debug_utils is missing");
     extensions.push_back(VK_EXT_DEBUG_UTILS_EXTENSION_NAME);
+    if (options.sync_validation) {
+      if (!has_instance_extension(VK_EXT_VALIDATION_FEATURES_EXTENSION_NAME, kValidationLayer))
+        throw Error("VGGT_EDGE_VALIDATE_SYNC is set but the validation layer lacks VK_EXT_validation_features");
+      extensions.push_back(VK_EXT_VALIDATION_FEATURES_EXTENSION_NAME);
+    }
   }
   // Portability drivers (MoltenVK) are only listed when the application opts in.
   VkInstanceCreateFlags flags = 0;
@@ -95,6 +106,17 @@ Instance::Instance(const InstanceOptions& options) {
   info.enabledExtensionCount = static_cast<uint32_t>(extensions.size());
   info.ppEnabledExtensionNames = extensions.data();
   if (validate) info.pNext = &dbg;  // also catches messages from vkCreateInstance itself
+  // The layer reads VkValidationFeaturesEXT from the create info (1.3.239 also honours
+  // VK_LAYER_ENABLES=VK_VALIDATION_FEATURE_ENABLE_SYNCHRONIZATION_VALIDATION_EXT; this way needs
+  // no layer settings file or variable of its own).
+  const VkValidationFeatureEnableEXT sync = VK_VALIDATION_FEATURE_ENABLE_SYNCHRONIZATION_VALIDATION_EXT;
+  VkValidationFeaturesEXT features{VK_STRUCTURE_TYPE_VALIDATION_FEATURES_EXT};
+  features.enabledValidationFeatureCount = 1;
+  features.pEnabledValidationFeatures = &sync;
+  if (validate && options.sync_validation) {
+    features.pNext = info.pNext;  // not in dbg's chain: dbg also creates the messenger below
+    info.pNext = &features;
+  }
 
   VkResult r = vkCreateInstance(&info, nullptr, &instance_);
   if (r == VK_ERROR_INCOMPATIBLE_DRIVER)

@@ -11,10 +11,15 @@ namespace vge {
 
 struct InstanceOptions {
   bool validation = false;  // VGGT_EDGE_VALIDATE=1 turns it on (see validation_requested()).
+  // The layer's synchronization validation too (VkValidationFeaturesEXT): read/write hazards
+  // between dispatches, copies, host access and submissions. Slower; only with `validation`.
+  bool sync_validation = false;
 };
 
 // True when VGGT_EDGE_VALIDATE is set to a non-empty value other than "0".
 bool validation_requested();
+// True when VGGT_EDGE_VALIDATE_SYNC is set likewise (it takes effect with VGGT_EDGE_VALIDATE).
+bool sync_validation_requested();
 
 class Instance {
  public:

@@ -1,10 +1,12 @@
 #include "runtime/memory.h"
 
 #include <algorithm>
+#include <atomic>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
 
+#include "runtime/instance.h"  // validation_requested
 #include "runtime/vk_check.h"
 
 namespace vge {
@@ -32,25 +34,30 @@ BufferSpan BufferSpan::sub(VkDeviceSize off, VkDeviceSize bytes) const {
 Buffer& Buffer::operator=(Buffer&& o) noexcept {
   if (this != &o) {
     reset();
-    owner_ = o.owner_;
-    block_ = o.block_;
+    allocation_ = std::move(o.allocation_);
     size_ = o.size_;
-    reserved_ = o.reserved_;
-    span_ = o.span_;
-    o.owner_ = nullptr;
+    span_ = std::move(o.span_);
+    o.allocation_.reset();
     o.span_ = {};
   }
   return *this;
 }
 
 void Buffer::reset() {
-  if (owner_) {
-    // The block's buffer offset is where our range starts; span_.offset is that offset.
-    owner_->release(block_, span_.offset, reserved_);
-    owner_ = nullptr;
-    span_ = {};
-  }
+  // The range goes back when the last holder (this buffer, or a recorder that bound it) lets go.
+  allocation_.reset();
+  span_ = {};
 }
+
+Allocation::~Allocation() {
+  if (owner_) owner_->release(*this);
+}
+
+namespace {
+std::atomic<size_t> g_live_at_destruction{0};
+}  // namespace
+
+size_t Allocator::live_at_destruction() { return g_live_at_destruction.load(); }
 
 bool force_staging_requested() {
   const char* v = std::getenv("VGGT_EDGE_FORCE_STAGING");
@@ -116,6 +123,21 @@ Allocator::Allocator(VkDevice device, VkPhysicalDevice pd, const DeviceCaps& cap
 }
 
 Allocator::~Allocator() {
+  if (live_count_) {
+    // A buffer outliving its Context would free into a destroyed allocator (use after free) or
+    // bind freed device memory: a lifetime bug in the caller, named here with what is left.
+    std::string names;
+    int shown = 0;
+    for (Allocation* a = live_; a; a = a->next_)
+      if (shown++ < 8) names += (names.empty() ? "" : ", ") + a->name_;
+    if (live_count_ > 8) names += ", ...";
+    std::fprintf(stderr, "vggt-edge: error: the device memory allocator is destroyed with %zu live buffer(s) (%s, "
+                 "%s in use): free every tensor before its Context\n", live_count_, names.c_str(),
+                 format_bytes(stats_.in_use).c_str());
+    g_live_at_destruction.fetch_add(live_count_);
+    if (validation_requested()) std::abort();  // debug runs and the tests fail loudly
+    for (Allocation* a = live_; a; a = a->next_) a->owner_ = nullptr;  // their release is now a no-op
+  }
   for (auto& b : blocks_)
     if (b) destroy_block(*b);
 }
@@ -218,15 +240,24 @@ Buffer Allocator::allocate(VkDeviceSize bytes, const std::string& what) {
   stats_.window_peak = std::max(stats_.window_peak, stats_.in_use);
 
   Buffer buf;
-  buf.owner_ = this;
-  buf.block_ = block;
+  // Not make_shared: the constructor is private to the allocator.
+  buf.allocation_ = std::shared_ptr<Allocation>(new Allocation(this, block, offset, need, what));
+  Allocation* a = buf.allocation_.get();
+  a->next_ = live_;
+  if (live_) live_->prev_ = a;
+  live_ = a;
+  ++live_count_;
   buf.size_ = bytes;
-  buf.reserved_ = need;
-  buf.span_ = BufferSpan{b.buffer, offset, bytes, b.mapped ? b.mapped + offset : nullptr};
+  buf.span_ = BufferSpan{b.buffer, offset, bytes, b.mapped ? b.mapped + offset : nullptr, buf.allocation_};
   return buf;
 }
 
-void Allocator::release(uint32_t block, VkDeviceSize offset, VkDeviceSize bytes) {
+void Allocator::release(Allocation& a) {
+  (a.prev_ ? a.prev_->next_ : live_) = a.next_;
+  if (a.next_) a.next_->prev_ = a.prev_;
+  --live_count_;
+  const uint32_t block = a.block_;
+  const VkDeviceSize offset = a.offset_, bytes = a.reserved_;
   Block& b = *blocks_[block];
   auto [it, inserted] = b.free.emplace(offset, bytes);
   (void)inserted;

@@ -22,6 +22,28 @@ namespace vge {
 
 class Allocator;
 
+// One live sub-allocation: its range goes back to the allocator when the last owner lets go.
+// Owned by the Buffer it was handed out as, and by every Recorder that bound it in a dispatch
+// until that recorder's run() completes (what makes "freed while recorded" safe, not a hazard).
+class Allocation {
+ public:
+  Allocation(const Allocation&) = delete;
+  Allocation& operator=(const Allocation&) = delete;
+  ~Allocation();
+  const std::string& name() const { return name_; }
+
+ private:
+  friend class Allocator;
+  Allocation(Allocator* owner, uint32_t block, VkDeviceSize offset, VkDeviceSize reserved, std::string name)
+      : owner_(owner), block_(block), offset_(offset), reserved_(reserved), name_(std::move(name)) {}
+  Allocator* owner_;  // null once the allocator is gone (~Allocator with live buffers)
+  uint32_t block_;
+  VkDeviceSize offset_, reserved_;
+  std::string name_;
+  Allocation* prev_ = nullptr;  // the allocator's list of live allocations
+  Allocation* next_ = nullptr;
+};
+
 // Every allocation ends at least this many bytes before the next one (or its block's end), so a
 // texel view may reach this far past a tensor's last byte (Recorder::dispatch: llvmpipe's shader
 // variant key, see there). Shaders never read it: their indices stay inside their tensors.
@@ -33,11 +55,16 @@ struct BufferSpan {
   VkDeviceSize offset = 0;
   VkDeviceSize size = 0;
   std::byte* host = nullptr;  // mapped address of `offset`, or null when not host-visible
+  // The allocation the range lies in (empty for buffers the allocator did not hand out). Weak: a
+  // view never keeps memory alive; the recorder locks it to hold what it binds until run(), and
+  // refuses a view whose buffer is already freed.
+  std::weak_ptr<Allocation> allocation;
 
   BufferSpan sub(VkDeviceSize off, VkDeviceSize bytes) const;
 };
 
-// An owning sub-allocation; move-only, returns its range to the allocator.
+// An owning sub-allocation; move-only. Its range returns to the allocator when it is reset and
+// no recorder holds it any more (Allocation).
 class Buffer {
  public:
   Buffer() = default;
@@ -47,7 +74,7 @@ class Buffer {
   Buffer(const Buffer&) = delete;
   Buffer& operator=(const Buffer&) = delete;
 
-  explicit operator bool() const { return owner_ != nullptr; }
+  explicit operator bool() const { return allocation_ != nullptr; }
   VkDeviceSize size() const { return size_; }
   BufferSpan span() const { return span_; }
   BufferSpan span(VkDeviceSize off, VkDeviceSize bytes) const { return span_.sub(off, bytes); }
@@ -56,10 +83,8 @@ class Buffer {
 
  private:
   friend class Allocator;
-  Allocator* owner_ = nullptr;
-  uint32_t block_ = 0;
-  VkDeviceSize size_ = 0;       // requested bytes
-  VkDeviceSize reserved_ = 0;   // bytes taken from the block (aligned)
+  std::shared_ptr<Allocation> allocation_;
+  VkDeviceSize size_ = 0;  // requested bytes
   BufferSpan span_;
 };
 
@@ -90,9 +115,16 @@ class Allocator {
   void reset_peak() { stats_.peak_in_use = stats_.in_use; stats_.peak_reserved = stats_.reserved; }
   // Starts a measurement window: how much one piece of work needs at most (stats().window_peak).
   void begin_window() { stats_.window_peak = stats_.in_use; }
+  // Buffers (or recorders holding them) alive now.
+  size_t live_allocations() const { return live_count_; }
+
+  // Every buffer must be freed before its allocator (its Context) goes: the destructor names the
+  // ones still alive on stderr and counts them here; with VGGT_EDGE_VALIDATE=1 (debug runs, the
+  // tests) it then aborts. Their later release does nothing (the device memory is gone).
+  static size_t live_at_destruction();
 
  private:
-  friend class Buffer;
+  friend class Allocation;
   struct Block {
     VkDeviceMemory memory = VK_NULL_HANDLE;
     VkBuffer buffer = VK_NULL_HANDLE;
@@ -103,7 +135,7 @@ class Allocator {
   };
   uint32_t create_block(VkDeviceSize bytes, const std::string& what);
   void destroy_block(Block& b);
-  void release(uint32_t block, VkDeviceSize offset, VkDeviceSize bytes);
+  void release(Allocation& a);
 
   VkDevice device_;
   VkDeviceSize alignment_ = 256;
@@ -116,6 +148,8 @@ class Allocator {
   bool host_visible_ = false;
   std::vector<std::unique_ptr<Block>> blocks_;  // null entries are destroyed blocks
   MemoryStats stats_;
+  Allocation* live_ = nullptr;  // head of the live allocations' list
+  size_t live_count_ = 0;
 };
 
 std::string format_bytes(uint64_t bytes);

@@ -22,7 +22,7 @@ struct KernelSpec {
   uint32_t push_size = 0;             // bytes of the shader's push-constant block
   std::vector<uint32_t> spec;         // value of constant_id i (floats bit-cast by the caller)
   uint32_t required_subgroup_size = 0;  // 0: driver's choice (applied where the device can pin it)
-  bool require_full_subgroups = false;  // every subgroup fully active (where the device supports it)
+  bool require_full_subgroups = false;  // every subgroup fully active; refused where the device cannot
 
   std::string key() const;
 };

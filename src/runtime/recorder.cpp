@@ -39,6 +39,8 @@ Recorder::~Recorder() {
   VkDevice d = ctx_.device();
   // A destructor cannot throw: failures are logged.
   if (recording_) VGE_VK_CHECK_NOTHROW(vkEndCommandBuffer(cb_));
+  held_.clear();
+  bound_.clear();
   release_transients(true);
   for (auto p : pools_) vkDestroyDescriptorPool(d, p, nullptr);
   for (auto q : query_pools_) vkDestroyQueryPool(d, q, nullptr);
@@ -81,6 +83,35 @@ void Recorder::begin() {
   bi.flags = VK_COMMAND_BUFFER_USAGE_ONE_TIME_SUBMIT_BIT;
   VGE_VK_CHECK(vkBeginCommandBuffer(cb_, &bi));
   recording_ = true;
+  // Why: a fence wait makes earlier submissions' writes visible to the host, not to this
+  // submission's shaders; only a barrier in this command buffer, whose first scope reaches back
+  // through submission order, does (earlier runs' dispatches, staging copies, host writes -> our
+  // dispatches' reads and writes, and the WAR/WAW order of our writes after their accesses).
+  VkMemoryBarrier mb{VK_STRUCTURE_TYPE_MEMORY_BARRIER};
+  mb.srcAccessMask = VK_ACCESS_SHADER_WRITE_BIT | VK_ACCESS_TRANSFER_WRITE_BIT | VK_ACCESS_HOST_WRITE_BIT;
+  mb.dstAccessMask = VK_ACCESS_SHADER_READ_BIT | VK_ACCESS_SHADER_WRITE_BIT | VK_ACCESS_TRANSFER_READ_BIT |
+                     VK_ACCESS_TRANSFER_WRITE_BIT;
+  vkCmdPipelineBarrier(cb_,
+                       VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT | VK_PIPELINE_STAGE_TRANSFER_BIT | VK_PIPELINE_STAGE_HOST_BIT,
+                       VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT | VK_PIPELINE_STAGE_TRANSFER_BIT, 0, 1, &mb, 0, nullptr, 0,
+                       nullptr);
+}
+
+void Recorder::hold_binding(const Kernel& k, uint32_t i, const Binding& b) {
+  const BufferSpan& s = b.span;
+  if (s.buffer == VK_NULL_HANDLE)
+    throw Error("kernel " + k.spec.shader + ": binding " + std::to_string(i) +
+                " has no buffer (an empty or released tensor)");
+  // An empty weak_ptr (a buffer the allocator did not hand out) is not held; an expired one is
+  // a view of a freed tensor, whose memory may already belong to another.
+  const std::weak_ptr<Allocation> none;
+  const bool owned = s.allocation.owner_before(none) || none.owner_before(s.allocation);
+  if (!owned) return;
+  std::shared_ptr<Allocation> a = s.allocation.lock();
+  if (!a)
+    throw Error("kernel " + k.spec.shader + ": binding " + std::to_string(i) +
+                " is a view of a tensor that was already freed");
+  if (bound_.empty() || bound_.back() != a) bound_.push_back(std::move(a));
 }
 
 void Recorder::dispatch_raw(const Kernel& k, std::initializer_list<Binding> bindings,
@@ -100,7 +131,10 @@ void Recorder::dispatch_raw(const Kernel& k, std::initializer_list<Binding> bind
                 " workgroups exceeds the device's maxComputeWorkGroupCount");
   if (memory_only_) {
     uint32_t i = 0;
-    for (const Binding& b : bindings) check_binding(k, i++, b);
+    for (const Binding& b : bindings) {
+      check_binding(k, i, b);
+      hold_binding(k, i++, b);  // as in a real run: the same memory stays allocated as long
+    }
     if (info.op.empty()) info.op = k.spec.shader;
     pending_.push_back(DispatchRecord{std::move(info), g, -1});
     return;
@@ -114,6 +148,7 @@ void Recorder::dispatch_raw(const Kernel& k, std::initializer_list<Binding> bind
   uint32_t i = 0;
   for (const Binding& b : bindings) {
     check_binding(k, i, b);
+    hold_binding(k, i, b);
     auto& w = writes[i];
     w.sType = VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET;
     w.dstSet = set;
@@ -174,7 +209,11 @@ void Recorder::dispatch_raw(const Kernel& k, std::initializer_list<Binding> bind
     qp = query_pools_[pool_idx];
     q = queries_used_ % kQueriesPerPool;
     if (q == 0) vkCmdResetQueryPool(cb_, qp, 0, kQueriesPerPool);
-    vkCmdWriteTimestamp(cb_, VK_PIPELINE_STAGE_TOP_OF_PIPE_BIT, qp, q);
+    // Why COMPUTE_SHADER, after the barrier: the write waits until every earlier command has
+    // finished that stage, i.e. until the previous dispatch has drained. At TOP_OF_PIPE it is
+    // written as soon as this dispatch is parsed, so on a GPU it would count the previous
+    // dispatch's tail (the barrier does not hold TOP_OF_PIPE back) as this one's time.
+    vkCmdWriteTimestamp(cb_, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, qp, q);
   }
   vkCmdBindPipeline(cb_, VK_PIPELINE_BIND_POINT_COMPUTE, k.pipeline);
   vkCmdBindDescriptorSets(cb_, VK_PIPELINE_BIND_POINT_COMPUTE, k.layout, 0, 1, &set, 0, nullptr);
@@ -202,6 +241,22 @@ void Recorder::check_binding(const Kernel& k, uint32_t i, const Binding& b) cons
                 std::to_string(caps.max_texel_buffer_elements) + ")");
 }
 
+void Recorder::abandon() noexcept {
+  recording_ = false;
+  // Nothing ran when the submission failed: the command buffer can be reset. After a timeout it
+  // may still be executing: left alone (the device is unusable anyway, Context::submit_and_wait).
+  if (!ctx_.device_lost()) {
+    VGE_VK_CHECK_NOTHROW(vkResetCommandBuffer(cb_, 0));
+    release_transients(true);
+  }
+  queries_used_ = 0;
+  pending_.clear();
+  done_.clear();
+  span_us_ = -1;
+  held_.clear();
+  bound_.clear();
+}
+
 void Recorder::release_transients(bool in_destructor) {
   for (auto v : views_) vkDestroyBufferView(ctx_.device(), v, nullptr);
   views_.clear();
@@ -217,6 +272,7 @@ void Recorder::release_transients(bool in_destructor) {
 void Recorder::run() {
   if (memory_only_) {  // nothing was recorded into the command buffer: only the bookkeeping
     held_.clear();
+    bound_.clear();
     span_us_ = -1;
     if (keep_history_) history_.insert(history_.end(), pending_.begin(), pending_.end());
     done_ = std::move(pending_);
@@ -225,6 +281,7 @@ void Recorder::run() {
   }
   if (!recording_) {
     held_.clear();
+    bound_.clear();
     done_.clear();
     span_us_ = -1;
     return;
@@ -235,18 +292,32 @@ void Recorder::run() {
   mb.dstAccessMask = VK_ACCESS_HOST_READ_BIT;
   vkCmdPipelineBarrier(cb_, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, VK_PIPELINE_STAGE_HOST_BIT, 0, 1,
                        &mb, 0, nullptr, 0, nullptr);
-  VGE_VK_CHECK(vkEndCommandBuffer(cb_));
   recording_ = false;
+  double submit_us = 0;
+  try {
+    VGE_VK_CHECK(vkEndCommandBuffer(cb_));
+    submit_us =
+        std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now().time_since_epoch()).count();
+    const std::string what = "a submission of " + std::to_string(pending_.size()) + " dispatches (" +
+                             pending_.front().info.op + " " + pending_.front().info.shape + " ... " +
+                             pending_.back().info.op + " " + pending_.back().info.shape + ")";
+    ctx_.submit_and_wait(cb_, fence_, what);
+    read_timestamps();
+  } catch (...) {
+    abandon();
+    throw;
+  }
+  for (auto& r : pending_) r.host_submit_us = submit_us;
+  queries_used_ = 0;
+  release_transients();
+  held_.clear();
+  bound_.clear();  // the work is done: what it bound may go now
+  if (keep_history_) history_.insert(history_.end(), pending_.begin(), pending_.end());
+  done_ = std::move(pending_);
+  pending_.clear();
+}
 
-  VkSubmitInfo si{VK_STRUCTURE_TYPE_SUBMIT_INFO};
-  si.commandBufferCount = 1;
-  si.pCommandBuffers = &cb_;
-  VGE_VK_CHECK(vkResetFences(ctx_.device(), 1, &fence_));
-  const double submit_us =
-      std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now().time_since_epoch()).count();
-  VGE_VK_CHECK(vkQueueSubmit(ctx_.queue(), 1, &si, fence_));
-  VGE_VK_CHECK(vkWaitForFences(ctx_.device(), 1, &fence_, VK_TRUE, UINT64_MAX));
-
+void Recorder::read_timestamps() {
   span_us_ = -1;
   if (timestamps_ && queries_used_) {
     std::vector<uint64_t> ts(queries_used_);
@@ -267,13 +338,6 @@ void Recorder::run() {
     }
     span_us_ = delta(ts.front(), ts.back());
   }
-  for (auto& r : pending_) r.host_submit_us = submit_us;
-  queries_used_ = 0;
-  release_transients();
-  held_.clear();
-  if (keep_history_) history_.insert(history_.end(), pending_.begin(), pending_.end());
-  done_ = std::move(pending_);
-  pending_.clear();
 }
 
 }  // namespace vge

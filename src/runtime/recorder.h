@@ -8,6 +8,7 @@
 #include <array>
 #include <cstdint>
 #include <initializer_list>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -51,8 +52,12 @@ struct DispatchRecord {
   double host_submit_us = 0; // host steady clock (µs) when its submission started: aligns host and GPU tracks
 };
 
-// Lifetime rule: buffers bound by recorded dispatches must stay alive until run()
-// returns; free (or reuse for other data) only after it.
+// Lifetimes: the recorder holds every buffer a recorded dispatch binds until run() has finished
+// (or the recorder is destroyed), so a tensor may be freed as soon as its last dispatch is
+// recorded: its memory is neither freed nor handed out again while queued work may use it.
+// Binding a view of an already freed (or released, empty) tensor is an Error.
+// Errors: when run() throws, the recorded work is dropped and the recorder is empty and reusable
+// (after a DeviceTimeout the device is unusable: see Context::submit_and_wait).
 class Recorder {
  public:
   explicit Recorder(Context& ctx, bool timestamps = true);
@@ -93,6 +98,11 @@ class Recorder {
 
  private:
   void begin();
+  // After a failed run(): forgets the recorded work, resets the command buffer, frees transients.
+  void abandon() noexcept;
+  void read_timestamps();  // into pending_, after the fence
+  // The allocation behind binding i, held until run(); refuses freed and empty views.
+  void hold_binding(const Kernel& k, uint32_t i, const Binding& b);
   VkDescriptorSet allocate_set(VkDescriptorSetLayout layout);
   void new_pool();
   // in_destructor: failures are logged instead of thrown.
@@ -113,6 +123,7 @@ class Recorder {
   double span_us_ = -1;
   VkFence fence_ = VK_NULL_HANDLE;
   std::vector<Tensor> held_;
+  std::vector<std::shared_ptr<Allocation>> bound_;  // what recorded dispatches bind (see Lifetimes)
   bool keep_history_ = false;
   bool memory_only_ = false;
   std::vector<DispatchRecord> history_;

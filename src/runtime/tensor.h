@@ -36,13 +36,16 @@ class Tensor {
   static Tensor from_host(Context& ctx, Shape shape, const float* data, const std::string& name,
                           DType dtype = DType::F32);
 
-  TensorView view() const { return TensorView{buffer_.span(0, bytes()), shape_, dtype_}; }
+  // Of an unallocated tensor (a released weight): a view without a buffer, which ops may check
+  // and a dispatch refuses by name (Recorder), rather than an out-of-range error here.
+  TensorView view() const { return TensorView{buffer_ ? buffer_.span(0, bytes()) : BufferSpan{}, shape_, dtype_}; }
   operator TensorView() const { return view(); }  // NOLINT: a tensor is usable where a view is
   const Shape& shape() const { return shape_; }
   DType dtype() const { return dtype_; }
   int64_t numel() const { return vge::numel(shape_); }
   size_t bytes() const { return size_t(numel()) * dtype_size(dtype_); }
   const std::string& name() const { return name_; }
+  bool allocated() const { return bool(buffer_); }  // false: default-made, moved from or released
 
   void upload(Context& ctx, const void* data, size_t bytes);
   std::vector<float> to_host(Context& ctx) const;  // F32 tensors, or F16 ones widened to fp32

@@ -36,7 +36,7 @@ cv::Mat make_contact_sheet(const std::vector<SheetTile>& tiles, int cell_width, 
   return sheet;
 }
 
-void write_contact_sheet(const std::filesystem::path& path, const cv::Mat& sheet) {
+void write_contact_sheet(const std::filesystem::path& path, const cv::Mat& sheet, bool overwrite) {
   std::vector<uchar> bytes;
   bool ok = false;
   try {
@@ -45,7 +45,7 @@ void write_contact_sheet(const std::filesystem::path& path, const cv::Mat& sheet
     ok = false;
   }
   if (!ok) throw Error(path.string() + ": cannot encode a contact sheet for this extension (use .png or .jpg)");
-  io::write_file_atomic(path, std::string_view(reinterpret_cast<const char*>(bytes.data()), bytes.size()));
+  io::write_file_atomic(path, std::string_view(reinterpret_cast<const char*>(bytes.data()), bytes.size()), overwrite);
 }
 
 }  // namespace vge::select

@@ -18,6 +18,6 @@ struct SheetTile {
 cv::Mat make_contact_sheet(const std::vector<SheetTile>& tiles, int cell_width = 240, int columns = 0);
 
 // Encodes by the extension (.png, .jpg, ...) and writes atomically; throws vge::Error.
-void write_contact_sheet(const std::filesystem::path& path, const cv::Mat& sheet);
+void write_contact_sheet(const std::filesystem::path& path, const cv::Mat& sheet, bool overwrite = false);
 
 }  // namespace vge::select

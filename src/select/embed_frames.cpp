@@ -1,6 +1,7 @@
 #include "select/embed_frames.h"
 
 #include <algorithm>
+#include "vggt_edge/interrupt.h"
 
 namespace vge::select {
 
@@ -17,6 +18,7 @@ Embeddings embed_frames(io::FrameSource& source, Embedder& embedder, const std::
     embedder.embed(pending, std::span<float>(e.data.data() + at, pending.size() * size_t(e.dim)));
     pending.clear();
     if (progress) progress(int64_t(e.data.size()) / e.dim);
+    throw_if_stopped("embedding frames (" + std::to_string(e.data.size() / size_t(e.dim)) + " done)");
   };
   source.read_all([&](io::Frame& f) {
     pending.push_back(std::move(f.image));

@@ -11,15 +11,17 @@ namespace {
 constexpr const char* kTensor = "embeddings";
 }
 
-void write_embeddings(const std::filesystem::path& path, const Embeddings& e) {
+void write_embeddings(const std::filesystem::path& path, const Embeddings& e, bool overwrite) {
   validate(e, path.string());
   const io::Metadata meta{{"embedding", e.method}, {"frames", nlohmann::json(e.names).dump()}};
   const io::TensorBytes t{kTensor, DType::F32, {e.n, e.dim}, std::as_bytes(std::span<const float>(e.data))};
-  io::write_safetensors(path, std::span<const io::TensorBytes>(&t, 1), meta);
+  io::write_safetensors(path, std::span<const io::TensorBytes>(&t, 1), meta, overwrite);
 }
 
-Embeddings read_embeddings(const std::filesystem::path& path) {
-  io::SafetensorsFile file(path);
+Embeddings read_embeddings(const std::filesystem::path& path) { return read_embeddings(io::SafetensorsFile(path)); }
+
+Embeddings read_embeddings(const io::SafetensorsFile& file) {
+  const std::filesystem::path& path = file.path();
   const io::TensorInfo* info = file.find(kTensor);
   if (!info) throw Error(path.string() + ": no tensor named 'embeddings' (expected F32 [N, D])");
   if (info->shape.size() != 2 || info->shape[1] < 1)

@@ -16,7 +16,7 @@ FirstCentre parse_first_centre(const std::string& s) {
   if (s == "frame0") return FirstCentre::Frame0;
   if (s == "medoid") return FirstCentre::Medoid;
   if (s == "random") return FirstCentre::Random;
-  throw Error("--first " + s + ": expected frame0, medoid or random");
+  throw UsageError("--first " + s + ": expected frame0, medoid or random");
 }
 
 const char* first_centre_name(FirstCentre f) {

@@ -13,7 +13,7 @@ Strategy parse_strategy(const std::string& s) {
   if (s == "kmeans") return Strategy::KMeans;
   if (s == "kcenter") return Strategy::KCenter;
   if (s == "online-kcenter") return Strategy::OnlineKCenter;
-  throw Error("--strategy " + s + ": expected uniform, random, kmeans, kcenter or online-kcenter");
+  throw UsageError("--strategy " + s + ": expected uniform, random, kmeans, kcenter or online-kcenter");
 }
 
 const char* strategy_name(Strategy s) {
@@ -52,7 +52,7 @@ void run_online(const Embeddings& e, const SelectOptions& o, Context* ctx, Selec
 SelectionResult select_frames(const Embeddings& e, const SelectOptions& o, Context* ctx) {
   validate(e, "embeddings");
   if (e.n == 0) throw Error("no frames to select from");
-  if (o.k <= 0) throw Error("--k " + std::to_string(o.k) + ": k must be at least 1");
+  if (o.k <= 0) throw UsageError("--k " + std::to_string(o.k) + ": k must be at least 1");
   SelectionResult r;
   r.strategy = o.strategy;
   r.k_requested = o.k;

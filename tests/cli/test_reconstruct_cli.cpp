@@ -127,8 +127,11 @@ TEST(DemoCli, WithoutWeightsSelectsScoresAndSaysWhereOutputsAre) {
   EXPECT_NE(r.out.find("reconstruction skipped (no weights)"), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("facebook/VGGT-1B"), std::string::npos);
   EXPECT_NE(r.out.find("outputs in " + (tmp / "demo").string()), std::string::npos) << r.out;
-  // Runs again into its own folder without asking.
-  EXPECT_EQ(run_cli(tmp, "demo --out '" + (tmp / "demo").string() + "'", no_weights_env(tmp)).rc, 0);
+  // Runs again into its own folder only when asked.
+  const auto again = run_cli(tmp, "demo --out '" + (tmp / "demo").string() + "'", no_weights_env(tmp));
+  EXPECT_EQ(again.rc, 1);
+  EXPECT_NE(again.err.find("already exists (pass --overwrite to replace it)"), std::string::npos) << again.err;
+  EXPECT_EQ(run_cli(tmp, "demo --overwrite --out '" + (tmp / "demo").string() + "'", no_weights_env(tmp)).rc, 0);
 }
 
 TEST(DemoCli, WithWeightsReconstructsAndEvaluates) {
@@ -145,7 +148,7 @@ TEST(DemoCli, NeverReplacesAFolderThatIsNotADemo) {
   ScratchDir tmp;
   fs::create_directories(tmp / "mine");
   write_bytes(tmp / "mine" / "keep.txt", "x");
-  const auto r = run_cli(tmp, "demo --out '" + (tmp / "mine").string() + "'", no_weights_env(tmp));
+  const auto r = run_cli(tmp, "demo --overwrite --out '" + (tmp / "mine").string() + "'", no_weights_env(tmp));
   EXPECT_EQ(r.rc, 1);
   EXPECT_NE(r.err.find("refusing to replace"), std::string::npos) << r.err;
   EXPECT_TRUE(fs::exists(tmp / "mine" / "keep.txt"));

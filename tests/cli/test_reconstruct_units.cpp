@@ -8,7 +8,7 @@
 #include "io/atomic_file.h"
 #include "io/test_safetensors_util.h"
 #include "pipeline/frame_geometry.h"
-#include "pipeline/staged_output_dir.h"
+#include "io/staged_output_dir.h"
 #include "pipeline/weights_locator.h"
 #include "support/scoped_env.h"
 
@@ -16,7 +16,7 @@ namespace vge::test {
 namespace {
 
 namespace fs = std::filesystem;
-using pipeline::StagedOutputDir;
+using io::StagedOutputDir;
 
 size_t entries(const fs::path& dir) {
   size_t n = 0;

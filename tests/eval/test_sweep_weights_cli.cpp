@@ -112,7 +112,7 @@ TEST(SweepWeightsCli, WeightFreeEmbeddingGivesTheWeightFreeSweepsSubsets) {
     EXPECT_TRUE(s["cells"][i]["ate"].is_object());
   }
   const auto r = run_cli(tmp, sweep + "--embedding dino --out '" + (tmp / "o").string() + "'", "env -u VGGT_EDGE_WEIGHTS");
-  EXPECT_EQ(r.rc, 1);
+  EXPECT_EQ(r.rc, 2);  // a usage error
   EXPECT_NE(r.err.find("--embedding dino: the DINOv2 embedding comes from the VGGT checkpoint"), std::string::npos)
       << r.err;
 }
@@ -164,10 +164,10 @@ TEST(SweepWeightsCli, UnusableWeightsAreRefusedBeforeAnyWork) {
   EXPECT_EQ(r.rc, 1);
   EXPECT_NE(r.err.find("junk.safetensors"), std::string::npos) << r.err;
   r = run_cli(tmp, sweep + tiny_model_args(), "env -u VGGT_EDGE_WEIGHTS");
-  EXPECT_EQ(r.rc, 1);
+  EXPECT_EQ(r.rc, 2);  // a usage error
   EXPECT_NE(r.err.find("pass --weights"), std::string::npos) << r.err;
   r = run_cli(tmp, sweep + tiny_weights_flag() + " --config '" + (kTinyDir / "config.json").string() + "' --target-size 50");
-  EXPECT_EQ(r.rc, 1);
+  EXPECT_EQ(r.rc, 2);  // a usage error
   EXPECT_NE(r.err.find("--target-size 50: must be a positive multiple of 14"), std::string::npos) << r.err;
   EXPECT_FALSE(fs::exists(tmp / "o"));
 }

@@ -108,6 +108,19 @@ TEST(EvalIoColmap, ReadsEth3dStyleModels) {
   EXPECT_LT((traj.poses[0].centre() - Eigen::Vector3d(1, 0, 0)).norm(), 1e-12);
 }
 
+// tools/fuzz.sh's finding: fields() splits on any whitespace (\v, \f too) but the name was
+// looked for after nine fields split on spaces and tabs only: with a \v before the name there
+// was no tenth field there, and substr(npos) threw std::out_of_range ("internal error").
+TEST(EvalIoColmap, ImageLinesSplitOnAnyWhitespaceAsTheirFieldsDo) {
+  TempDir dir;
+  write_text(dir / "cameras.txt", "1 PINHOLE 10 10 5 5 5 5\n");
+  write_text(dir / "images.txt", "1 1 0 0 0 0 0 0 1\va b.png\f\n\n2 1 0 0 0 0 0 0\v1 c.png\n\n");
+  const auto m = io::read_colmap_model(dir.path());
+  ASSERT_EQ(m.images.size(), 2u);
+  EXPECT_EQ(m.images[0].name, "a b.png");
+  EXPECT_EQ(m.images[1].name, "c.png");
+}
+
 struct BadModel {
   const char* name;
   const char* cameras;

@@ -2,6 +2,8 @@
 #include <gtest/gtest.h>
 
 #include <cstring>
+#include <limits>
+#include <string>
 
 #include "eval/eval_test_util.h"
 #include "io/ply.h"
@@ -99,6 +101,43 @@ TEST(EvalIoPly, ReaderErrorsNameTheFile) {
   write_text(dir / "junk.ply", "hello");
   expect_error_containing([&] { io::read_ply(dir / "junk.ply"); }, "not a PLY file");
   expect_error_containing([&] { io::read_ply(dir / "none.ply"); }, "cannot open");
+}
+
+// The audit's finding: "element vertex" is the file's word. 1537228672809129302 vertices of 12
+// bytes is 2^64 + 8 bytes, which wrapped to 8 and passed the truncation check; the reader then
+// read far past the file's bytes.
+TEST(EvalIoPly, AVertexCountWhoseSizeOverflowsIsTruncation) {
+  TempDir dir;
+  write_text(dir / "wrap.ply", "ply\nformat binary_little_endian 1.0\nelement vertex 1537228672809129302\n"
+                               "property float x\nproperty float y\nproperty float z\nend_header\n123456789012");
+  expect_error_containing([&] { io::read_ply(dir / "wrap.ply"); },
+                          (dir / "wrap.ply").string() + ": truncated: header promises 1537228672809129302 vertices");
+}
+
+// The audit's finding: a colour of a wider type converted to uint8_t wrapped (ushort 300) or
+// was undefined behaviour (float -1, 1e10, NaN). Such colours are refused with their vertex.
+TEST(EvalIoPly, AColourOutsideAByteIsRefusedNotWrapped) {
+  const auto cloud_with_red = [](const std::string& type, const std::string& red_bytes) {
+    std::string f = "ply\nformat binary_little_endian 1.0\nelement vertex 2\nproperty float x\nproperty float y\n"
+                    "property float z\nproperty " + type + " red\nproperty " + type + " green\nproperty " + type +
+                    " blue\nend_header\n";
+    const size_t n = red_bytes.size();
+    for (int v = 0; v < 2; ++v) {
+      f.append(12, '\0');
+      f += v == 0 ? std::string(n, '\0') : red_bytes;  // vertex 0 black, vertex 1 the red under test
+      f.append(2 * n, '\0');
+    }
+    return io::parse_ply(f, "colours.ply");
+  };
+  const auto bytes = [](auto v) { return std::string(reinterpret_cast<const char*>(&v), sizeof v); };
+  EXPECT_EQ(cloud_with_red("ushort", bytes(uint16_t(255))).rgb[1], (std::array<uint8_t, 3>{255, 0, 0}));
+  EXPECT_EQ(cloud_with_red("float", bytes(12.0f)).rgb[1], (std::array<uint8_t, 3>{12, 0, 0}));
+  expect_error_containing([&] { cloud_with_red("ushort", bytes(uint16_t(300))); },
+                          "colours.ply: vertex 1: red 300 is outside 0..255");
+  expect_error_containing([&] { cloud_with_red("float", bytes(-1.0f)); }, "vertex 1: red -1 is outside 0..255");
+  expect_error_containing([&] { cloud_with_red("double", bytes(1e10)); }, "vertex 1: red 1e+10 is outside");
+  expect_error_containing([&] { cloud_with_red("float", bytes(std::numeric_limits<float>::quiet_NaN())); },
+                          "vertex 1: red nan is outside");
 }
 
 }  // namespace

@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <cstring>
+#include <span>
 
 #include "io/atomic_file.h"
 #include "test_safetensors_util.h"
@@ -113,7 +114,19 @@ TEST(Safetensors, RejectsAHeaderLengthBeyondTheFile) {
 
 TEST(Safetensors, RejectsAnInsaneHeaderLength) {
   ScratchDir dir;
-  expect_rejected(dir, test::le_u64(uint64_t(1) << 40) + "{}", {"header length 1099511627776 exceeds"});
+  expect_rejected(dir, test::le_u64(uint64_t(1) << 40) + "{}",
+                  {"not a safetensors file (", "header length of 1099511627776 bytes, over the 100000000-byte limit"});
+}
+
+// The audit's finding: a text file passed as weights got "header length 7020383316942810990 ...",
+// which says nothing about what is wrong. Its first 8 bytes read as a huge length: the file is
+// not of this format, and the message says so first.
+TEST(Safetensors, ATextFileIsNotASafetensorsFile) {
+  ScratchDir dir;
+  const auto path = dir / "points.ply";
+  write_bytes(path, "ply\nformat ascii 1.0\nelement vertex 0\nend_header\n");
+  expect_error<SafetensorsError>([&] { SafetensorsFile f(path); },
+                                 {path.string() + ": not a safetensors file (its first 8 bytes give a header length"});
 }
 
 TEST(Safetensors, RejectsGarbageJson) {
@@ -250,6 +263,34 @@ TEST(Safetensors, EmptyTensorsAndHeaderPaddingAreFine) {
   EXPECT_EQ(f.names(), (std::vector<std::string>{"e", "s"}));
   EXPECT_EQ(f.info("e").numel(), 0);
   EXPECT_EQ(f.info("s").numel(), 1);  // a scalar
+}
+
+// tools/fuzz.sh's finding (UBSan): an empty F32 tensor was copied with memcpy from/to a null
+// buffer, which is undefined even for zero bytes.
+TEST(Safetensors, AnEmptyTensorReadsAsNoFloats) {
+  ScratchDir dir;
+  const auto path = dir / "empty.safetensors";
+  write_bytes(path, raw_safetensors(R"({"e":{"dtype":"F32","shape":[0,3],"data_offsets":[0,0]}})", ""));
+  SafetensorsFile f(path);
+  EXPECT_TRUE(f.to_f32("e").empty());
+  float none[1];
+  f.read_f32("e", std::span<float>(none, 0));
+}
+
+// view(): bytes in memory get the checks a file gets, with the label in place of the path.
+TEST(Safetensors, AViewOfBytesInMemoryIsCheckedAndReadLikeAFile) {
+  const std::string good = raw_safetensors(kGoodHeader, four_floats());
+  const auto f = SafetensorsFile::view("in-memory.safetensors", std::as_bytes(std::span(good)));
+  EXPECT_EQ(f.names(), (std::vector<std::string>{"a", "b"}));
+  EXPECT_EQ(f.to_f32("b"), (std::vector<float>{3.5f, 0.25f}));
+  EXPECT_EQ(f.data("a").data(), reinterpret_cast<const std::byte*>(good.data()) + 8 + kGoodHeader.size());
+  f.drop_pages("a");  // a no-op on memory it did not map (MADV_DONTNEED would zero it)
+  EXPECT_EQ(f.to_f32("a"), (std::vector<float>{1.f, -2.f}));
+  const std::string bad = good.substr(0, good.size() - 4);
+  expect_error<SafetensorsError>(
+      [&] { SafetensorsFile::view("in-memory.safetensors", std::as_bytes(std::span(bad))); },
+      {"in-memory.safetensors: tensor b: data_offsets [8,16] exceed the data section of 12 bytes"});
+  expect_error<SafetensorsError>([] { SafetensorsFile::view("short", {}); }, {"short: file is 0 bytes"});
 }
 
 TEST(Safetensors, MovedFromFileKeepsTheMapping) {

@@ -53,7 +53,10 @@ TEST(SafetensorsWriter, RoundTripsEveryDtypeWithMetadata) {
     EXPECT_EQ(f.info(t.name).shape, t.shape);
     const auto got = f.data(t.name);
     ASSERT_EQ(got.size(), t.bytes.size());
-    EXPECT_EQ(std::memcmp(got.data(), t.bytes.data(), got.size()), 0);
+    // memcmp of the empty tensor's null span would be UB (UBSan), even for 0 bytes.
+    if (!got.empty()) {
+      EXPECT_EQ(std::memcmp(got.data(), t.bytes.data(), got.size()), 0);
+    }
   }
   EXPECT_EQ(f.to_f32("z.weight"), f32);
   EXPECT_EQ(f.to_f32("a.half"), (std::vector<float>{1.f, 65504.f}));

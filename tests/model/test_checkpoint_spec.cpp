@@ -107,6 +107,24 @@ TEST(CheckpointSpec, OptionalModulesFollowTheConfig) {
   EXPECT_LT(spec.tensors.size(), full);
 }
 
+// tools/fuzz.sh's finding: every config integer is bounded, but their products are not — the
+// tracker's corr_mlp input is corr_levels * (2 * corr_radius + 1)^2. A tensor no checkpoint
+// could hold is a ConfigError, before its numel overflows int64.
+TEST(CheckpointSpec, ATensorTooLargeForAnyCheckpointIsAConfigError) {
+  VggtConfig c = vggt_1b_config();
+  c.name = "huge-corr";
+  c.track_head.corr_levels = c.tracker.corr_levels = 60000;
+  c.track_head.corr_radius = c.tracker.corr_radius = 60000;
+  try {
+    checkpoint_spec(c);
+    ADD_FAILURE() << "no ConfigError";
+  } catch (const ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find("huge-corr: track_head.tracker.corr_mlp.fc1.weight would have shape"),
+              std::string::npos)
+        << e.what();
+  }
+}
+
 TEST(CheckpointSpec, PartOfNames) {
   Part p;
   ASSERT_TRUE(part_of("track_head.tracker.fmap_norm.weight", p));

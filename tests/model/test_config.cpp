@@ -146,6 +146,47 @@ TEST(Config, FileErrorsNameTheFile) {
   expect_error<ConfigError>([] { parse_config("[]", "arr.json"); }, {"arr.json: must be a JSON object"});
 }
 
+// tools/fuzz.sh's findings (UBSan): a file's integers and ratios went unchecked into arithmetic.
+TEST(Config, IntegersBeyondAnyModelAreRefusedWhereTheyAreRead) {
+  // 3 * latent_dim + 4 overflowed int64 before the config was validated.
+  expect_error<ConfigError>(
+      [] { parse_edited([](auto& j) { j["tracker"]["latent_dim"] = int64_t(1) << 62; }); },
+      {"edited/config.json: tracker.latent_dim: 4611686018427387904 is out of range (integers here are at most 65536"});
+  // 2 * embed_dim overflowed in validate_config.
+  expect_error<ConfigError>([] { parse_edited([](auto& j) { j["vggt"]["embed_dim"] = int64_t(1) << 62; }); },
+                            {"vggt.embed_dim: 4611686018427387904 is out of range"});
+  // Unsigned JSON integers beyond int64 must not wrap into range.
+  expect_error<ConfigError>([] { parse_config(R"({"aggregator": {"depth": 18446744073709551612}})", "u.json"); },
+                            {"u.json: aggregator.depth: 18446744073709551612 is out of range"});
+  expect_error<ConfigError>(
+      [] { parse_edited([](auto& j) { j["depth_head"]["out_channels"] = {16, 16, 16, int64_t(-1) << 40}; }); },
+      {"depth_head.out_channels: -1099511627776 is out of range"});
+}
+
+// img_size / patch_size divided by zero when the fixture's pos_embed_grid was checked.
+TEST(Config, AZeroPatchSizeIsAnErrorNotADivisionByZero) {
+  expect_error<ConfigError>([] { parse_edited([](auto& j) { j["dino"]["patch_size"] = 0; }); },
+                            {"edited/config.json: dino.patch_size: is 0"});
+}
+
+// int(dim * mlp_ratio) of a huge ratio was an out-of-range float-to-integer conversion.
+TEST(Config, MlpRatiosMustBePlainPositiveNumbers) {
+  expect_error<ConfigError>([] { parse_edited([](auto& j) { j["aggregator"]["mlp_ratio"] = 1e300; }); },
+                            {"edited/config.json: aggregator.mlp_ratio: must be in (0, 64], got 1e+300"});
+  expect_error<ConfigError>([] { parse_edited([](auto& j) { j["dino"]["mlp_ratio"] = 0; }); },
+                            {"dino.mlp_ratio: must be in (0, 64], got 0"});
+  expect_error<ConfigError>([] { parse_edited([](auto& j) { j["camera_head"]["mlp_ratio"] = -2.5; }); },
+                            {"camera_head.mlp_ratio: must be in (0, 64], got -2.5"});
+}
+
+// A depth of 10^8 made checkpoint_spec list blocks until it ran out of time and memory.
+TEST(Config, DepthsAreBounded) {
+  expect_error<ConfigError>([] { parse_edited([](auto& j) { j["aggregator"]["depth"] = 4096; }); },
+                            {"edited/config.json: aggregator.depth: 4096 blocks, more than 1024"});
+  expect_error<ConfigError>([] { parse_edited([](auto& j) { j["tracker"]["depth"] = 2000; }); },
+                            {"tracker.depth: 2000 blocks, more than 1024"});
+}
+
 TEST(Heads, ParsesTheCliList) {
   EXPECT_EQ(parse_heads("camera,depth"), (HeadSet{true, true, false, false}));
   EXPECT_EQ(parse_heads("track"), (HeadSet{false, false, false, true}));

@@ -56,7 +56,10 @@ TEST(InferCli, MismatchedCheckpointListsTheProblems) {
   EXPECT_NE(r.output.find("mis-shaped"), std::string::npos) << r.output;
   EXPECT_NE(r.output.find("aggregator.camera_token: got [1, 2, 1, 64], expected [1, 2, 1, 1024]"), std::string::npos) << r.output;
   EXPECT_FALSE(std::filesystem::exists("/tmp/never_written.safetensors"));
-  EXPECT_EQ(run("infer --weights /nonexistent.safetensors --inputs x --out y").code, 2);  // CLI11: file must exist
+  // A file that does not exist is bad input (1), as in every command, not a usage error.
+  const CliResult missing = run("infer --weights /nonexistent.safetensors --inputs x --out y");
+  EXPECT_EQ(missing.code, 1);
+  EXPECT_NE(missing.output.find("/nonexistent.safetensors: cannot open"), std::string::npos) << missing.output;
 }
 
 }  // namespace

@@ -131,12 +131,22 @@ TEST(RandomCheckpoint, RefusesBadArguments) {
   ScratchDir dir;
   const std::string out = "--out '" + (dir / "x.safetensors").string() + "'";
   EXPECT_EQ(run_tool(out + " --dtype f64"), 2);
-  EXPECT_EQ(run_tool(out + " --heads camera,normals"), 1);
+  EXPECT_EQ(run_tool(out + " --heads camera,normals"), 2);  // a usage error
   EXPECT_EQ(run_tool(out + " --config /nonexistent.json"), 1);
   make(dir, "exists.safetensors");
   EXPECT_EQ(run_tool("--config '" + kTinyAConfig.string() + "' --out '" + (dir / "exists.safetensors").string() + "'"), 1)
-      << "an existing file needs --force";
+      << "an existing file needs --overwrite";
+  EXPECT_EQ(run_tool("--config '" + kTinyAConfig.string() + "' --overwrite --out '" + (dir / "exists.safetensors").string() + "'"), 0);
   EXPECT_FALSE(std::filesystem::exists(dir / "x.safetensors"));
+}
+
+TEST(RandomCheckpoint, NeverWritesOverItsConfig) {
+  ScratchDir dir;
+  const auto config = dir / "config.json";
+  std::filesystem::copy_file(kTinyAConfig, config);
+  const auto before = std::filesystem::file_size(config);
+  EXPECT_EQ(run_tool("--config '" + config.string() + "' --overwrite --out '" + config.string() + "'"), 1);
+  EXPECT_EQ(std::filesystem::file_size(config), before);
 }
 
 }  // namespace

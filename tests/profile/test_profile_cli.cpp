@@ -92,16 +92,16 @@ TEST(ProfileCli, OneOpCountsEveryRepetition) {
 TEST(ProfileCli, UsageErrorsNameTheProblem) {
   ScratchDir dir;
   CliRun r = profile_cli(dir, "--op fft");
-  EXPECT_EQ(r.rc, 1);
+  EXPECT_EQ(r.rc, 2);
   EXPECT_NE(r.err.find("--op fft: unknown op (known: add, attention"), std::string::npos) << r.err;
   r = profile_cli(dir, "--op linear --shape 12x34 --no-roof");
-  EXPECT_EQ(r.rc, 1);
+  EXPECT_EQ(r.rc, 2);
   EXPECT_NE(r.err.find("expected MxNxK"), std::string::npos) << r.err;
   r = profile_cli(dir, "--no-roof");
-  EXPECT_EQ(r.rc, 1);
+  EXPECT_EQ(r.rc, 2);
   EXPECT_NE(r.err.find("either --weights"), std::string::npos) << r.err;
   r = profile_cli(dir, "--load '" + kDir + "config.json'");
-  EXPECT_EQ(r.rc, 1);
+  EXPECT_EQ(r.rc, 1);  // a file that is not a profile: bad input, not a usage error
   EXPECT_NE(r.err.find("not a vggt-edge profile"), std::string::npos) << r.err;
 }
 

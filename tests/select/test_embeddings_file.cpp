@@ -67,7 +67,7 @@ TEST_F(SelectEmbeddingsFile, BadFilesNameTheProblem) {
   const auto bytes = std::as_bytes(std::span<const float>(v));
   auto write = [&](const std::string& name, Shape shape, DType t, std::span<const std::byte> b) {
     const io::TensorBytes tb{name, t, std::move(shape), b};
-    io::write_safetensors(dir_ / "t.safetensors", std::span<const io::TensorBytes>(&tb, 1));
+    io::write_safetensors(dir_ / "t.safetensors", std::span<const io::TensorBytes>(&tb, 1), {}, /*overwrite=*/true);
     return error_of([&] { select::read_embeddings(dir_ / "t.safetensors"); });
   };
   EXPECT_NE(write("features", {2, 3}, DType::F32, bytes).find("no tensor named 'embeddings'"), std::string::npos);

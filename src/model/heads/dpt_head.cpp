@@ -8,6 +8,7 @@
 #include "ops/layer_norm.h"
 #include "ops/resize_bilinear.h"
 #include "runtime/vk_check.h"
+#include "vggt_edge/interrupt.h"
 
 namespace vge::model {
 
@@ -231,6 +232,7 @@ DptOutputs DptHead::forward(Recorder& rec, const AggregatorOutput& agg, int64_t 
     }
     out.preds_shape = {S, raw.shape()[1], raw.shape()[2], C - 1};
     out.conf_shape = {S, raw.shape()[1], raw.shape()[2]};
+    throw_if_stopped(prefix_ + " " + std::to_string(f0) + "/" + std::to_string(S) + " frames");
   }
   return out;
 }

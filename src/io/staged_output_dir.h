@@ -4,13 +4,14 @@
 // sees no DIR or a whole one). A failed run removes its staging folder; a killed
 // one leaves it behind under that name, which says it is incomplete.
 //
-// An existing DIR is refused unless overwrite; even then it is replaced only when it
-// is empty or holds `marker` (the file a vggt-edge run writes last), so a mistyped
-// --out cannot wipe an unrelated folder.
+// An existing DIR is refused unless overwrite (io/output_rule.h: never when it is or
+// holds an input of the run); even then it is replaced only when it is empty or holds
+// `marker` (the file a vggt-edge run writes last), so a mistyped --out cannot wipe an
+// unrelated folder. Staging folders of killed earlier runs are removed.
 #include <filesystem>
 #include <string>
 
-namespace vge::pipeline {
+namespace vge::io {
 
 class StagedOutputDir {
  public:
@@ -40,4 +41,4 @@ class StagedOutputDir {
   bool committed_ = false;
 };
 
-}  // namespace vge::pipeline
+}  // namespace vge::io

@@ -1,11 +1,12 @@
-#include "pipeline/staged_output_dir.h"
+#include "io/staged_output_dir.h"
 
 #include <fcntl.h>
 #include <unistd.h>
 
 #include "io/atomic_file.h"
+#include "io/output_rule.h"
 
-namespace vge::pipeline {
+namespace vge::io {
 
 namespace fs = std::filesystem;
 
@@ -33,11 +34,12 @@ StagedOutputDir::StagedOutputDir(fs::path dir, bool overwrite, std::string marke
   check_replaceable();
   std::error_code ec;
   fs::create_directories(final_.parent_path(), ec);
-  if (ec) throw io::IoError(final_.string() + ": cannot create its parent folder: " + ec.message());
+  if (ec) throw IoError(final_.string() + ": cannot create its parent folder: " + ec.message());
   staging_ = final_.parent_path() / (final_.filename().string() + ".partial-" + std::to_string(::getpid()));
   fs::remove_all(staging_, ec);  // a stale one of an earlier process with the same id
+  remove_stale_debris(final_, ".partial-");
   if (!fs::create_directory(staging_, ec) || ec)
-    throw io::IoError(final_.string() + ": cannot create the output folder (" + staging_.string() +
+    throw IoError(final_.string() + ": cannot create the output folder (" + staging_.string() +
                       "): " + (ec ? ec.message() : std::string("already exists")));
 }
 
@@ -50,7 +52,7 @@ StagedOutputDir::~StagedOutputDir() {
 void StagedOutputDir::check_replaceable() const {
   std::error_code ec;
   if (!fs::exists(fs::symlink_status(final_, ec))) return;
-  if (!overwrite_) throw Error(final_.string() + ": already exists (pass --overwrite to replace it)");
+  check_output(final_, overwrite_);
   if (!fs::is_directory(final_, ec) || fs::is_symlink(final_, ec))
     throw Error(final_.string() + ": exists and is not a folder; not replacing it");
   if (fs::is_empty(final_, ec) || fs::exists(final_ / marker_, ec)) return;
@@ -74,17 +76,17 @@ void StagedOutputDir::commit() {
   if (had_old) {
     fs::remove_all(old, ec);
     fs::rename(final_, old, ec);
-    if (ec) throw io::IoError(final_.string() + ": cannot move the old output aside: " + ec.message());
+    if (ec) throw IoError(final_.string() + ": cannot move the old output aside: " + ec.message());
   }
   fs::rename(staging_, final_, ec);
   if (ec) {
     std::error_code ignored;
     if (had_old) fs::rename(old, final_, ignored);  // put the old output back
-    throw io::IoError(final_.string() + ": cannot move the finished output into place: " + ec.message());
+    throw IoError(final_.string() + ": cannot move the finished output into place: " + ec.message());
   }
   committed_ = true;
   sync_folder(final_.parent_path());
   if (had_old) fs::remove_all(old, ec);
 }
 
-}  // namespace vge::pipeline
+}  // namespace vge::io

@@ -1,0 +1,93 @@
+// Exit codes as the README says, the same mistake giving the same code in every command:
+// 2 for a usage error (a bad option value, options that do not go together, a missing
+// required one, an unknown command), 1 for a runtime error (here: an input that does not
+// exist). Each row is a real run of the program; none gets as far as loading a model.
+#include <gtest/gtest.h>
+
+#include <string>
+#include <vector>
+
+#include "cli/reconstruct_test_util.h"
+
+namespace vge::test {
+namespace {
+
+struct Row {
+  std::string args;
+  int rc;
+  std::string says;  // a piece of the error message
+};
+
+std::string q(const std::filesystem::path& p) { return "'" + p.string() + "'"; }
+
+TEST(ExitCodes, EveryCommandTheSameWay) {
+  ScratchDir tmp;
+  const std::string frames = q(kFrames), tiny = tiny_args(), w = q(kTinyDir / "weights.safetensors");
+  const std::string gt = q(std::filesystem::path(VGE_TEST_DATA_DIR) / "eval" / "tum_fr3_office_sg17" / "groundtruth.txt");
+  const std::string ds = q(std::filesystem::path(VGE_TEST_DATA_DIR) / "eval" / "strecha_castle_p30");
+  const std::string out = q(tmp / "out"), missing = q(tmp / "no-such-file");
+  const std::vector<Row> rows = {
+      {"", 2, "A subcommand is required"},
+      {"frobnicate", 2, "unknown command 'frobnicate'"},
+      {"info --bogus", 2, "--bogus"},
+      {"selfcheck --bogus", 2, "--bogus"},
+      // reconstruct
+      {"reconstruct", 2, "input is required"},
+      {"reconstruct " + frames + " " + tiny + " --frames 0 --out " + out, 2, "--frames 0: must be at least 1"},
+      {"reconstruct " + frames + " " + tiny + " --heads camera,foo --out " + out, 2, "unknown head 'foo'"},
+      {"reconstruct " + frames + " " + tiny + " --embedding foo --out " + out, 2, "--embedding foo"},
+      {"reconstruct " + frames + " " + tiny + " --select foo --out " + out, 2, "--select: foo"},
+      {"reconstruct " + frames + " --weights " + w + " --target-size 50 --out " + out, 2, "--target-size 50"},
+      {"reconstruct " + missing + " " + tiny + " --out " + out, 1, "no such file or folder"},
+      // select
+      {"select " + frames, 2, "--k is required"},
+      {"select " + frames + " --k 0", 2, "--k 0: k must be at least 1"},
+      {"select " + frames + " --k 2 --strategy foo", 2, "--strategy"},
+      {"select --k 2", 2, "give INPUT"},
+      {"select " + frames + " --k 2 --pooling foo", 2, "--pooling"},
+      {"select " + missing + " --k 2", 1, "no-such-file"},
+      // eval
+      {"eval --est " + gt, 2, "--gt is required"},
+      {"eval --gt " + gt + " --est " + gt + " --align foo", 2, "--align"},
+      {"eval --gt " + missing + " --est " + gt, 1, "no-such-file"},
+      // sweep
+      {"sweep " + ds, 2, "--out is required"},
+      {"sweep " + ds + " --sizes x --out " + out, 2, "--sizes: 'x' is not a number"},
+      {"sweep " + ds + " --strategies foo --out " + out, 2, "--strategy foo"},
+      {"sweep " + ds + " --target-size 56 --out " + out, 2, "pass --weights"},
+      {"sweep " + missing + " --out " + out, 1, "no-such-file"},
+      // quantize
+      {"quantize --weights " + w, 2, "--out is required"},
+      {"quantize --out " + out, 2, "--weights is required"},
+      {"quantize --weights " + w + " --out " + out + " --scheme foo", 2, "--scheme"},
+      {"quantize --weights " + missing + " --out " + out, 1, "no-such-file"},
+      // infer
+      {"infer --weights " + w + " --inputs " + w, 2, "--out is required"},
+      {"infer --weights " + w + " --config " + q(kTinyDir / "config.json") + " --inputs " + w + " --heads camera,foo --out " + out,
+       2, "unknown head 'foo'"},
+      {"infer --weights " + missing + " --inputs " + w + " --out " + out, 1, "no-such-file"},
+      // profile
+      {"profile", 2, "give either --weights"},
+      {"profile --op foo --no-roof", 2, "--op foo"},
+      {"profile --op gemm --shape 1x2 --no-roof", 2, "--shape 1x2"},
+      {"profile --load " + missing, 1, "no-such-file"},
+      // bench
+      {"bench", 2, "A subcommand is required"},
+      {"bench gemm --weights foo", 2, "--weights foo"},
+      {"bench kcenter --n 4 --k 5", 2, "--k must not exceed --n"},
+      {"bench model --config " + q(kTinyDir / "config.json") + " --memory-only --heads camera,foo", 2, "unknown head 'foo'"},
+      // demo
+      {"demo --frames 0", 2, "--frames"},
+      {"demo --data " + missing + " --out " + out, 1, "no-such-file"},
+  };
+  for (const auto& row : rows) {
+    const auto r = run_cli(tmp, row.args);
+    EXPECT_EQ(r.rc, row.rc) << "vggt-edge " << row.args << "\n" << r.out << r.err;
+    EXPECT_NE((r.out + r.err).find(row.says), std::string::npos)
+        << "vggt-edge " << row.args << ": expected the message to say \"" << row.says << "\", got:\n" << r.out << r.err;
+    EXPECT_FALSE(std::filesystem::exists(tmp / "out")) << "vggt-edge " << row.args << " wrote its output";
+  }
+}
+
+}  // namespace
+}  // namespace vge::test
