@@ -7,7 +7,10 @@
 #   tools/sanitize.sh            configure (once) + build + test
 #   VGGT_EDGE_SANITIZE_JOBS=N    build jobs (default: nproc)
 # Leaks inside Mesa, LLVM, the Vulkan loader and the validation layer are suppressed by library
-# (tools/sanitize/lsan.supp), never ours. Budget: ~20 min on 2 cores from a clean tree.
+# (tools/sanitize/lsan.supp), never ours. Cost on 2 cores (Debian 12, gcc 12): the build is ~38
+# CPU-minutes from a clean tree (~20 min wall; the CLI's CLI11-heavy files are half of it), the
+# tests ~7 min (test_reconstruct ~3 of them, test_infer_cli ~1.5, test_quant and test_model_forward
+# ~45 s each).
 set -euo pipefail
 
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"

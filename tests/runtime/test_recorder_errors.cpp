@@ -44,8 +44,7 @@ TEST(RecorderErrors, FailedStagingCopyLeavesContextReusable) {
   ctx.inject_for_testing({.fail_submits = 1});
   EXPECT_THROW(t.upload(ctx, v.data(), n * 4), Error);
   t.upload(ctx, v.data(), n * 4);
-  EXPECT_EQ(t.to_host(ctx)[n - 1], 3.f);
-  // Validation on: the failed copy's command buffer was freed (a leak is reported at device destruction).
+  EXPECT_EQ(t.to_host(ctx)[n - 1], 3.f);  // the failed copy's command buffer was freed, the pool reusable
 }
 
 TEST(RecorderErrors, DeviceThatDoesNotFinishIsAClearError) {
