@@ -1,8 +1,9 @@
 #pragma once
 // Records many dispatches into one command buffer and submits them at once
 // (lavapipe: ~16 µs per dispatch, 20-45 µs per submit; batching matters).
-// Between dependent dispatches it puts a full compute->compute barrier, and it
-// writes a GPU timestamp around each dispatch: the profiler's raw data.
+// Between dependent dispatches it puts a full compute->compute barrier (and one at the start
+// of every recording, after earlier submissions and copies), and it writes a GPU timestamp
+// around each dispatch: the profiler's raw data.
 #include <vulkan/vulkan.h>
 
 #include <array>
