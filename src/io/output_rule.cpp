@@ -70,6 +70,10 @@ void check_output(const fs::path& out, bool overwrite, const std::string& what) 
     if (canonical.filename().empty()) canonical = canonical.parent_path();  // "out/" -> "out"
     std::lock_guard<std::mutex> lock(g_mutex);
     for (const auto& in : g_inputs) {
+      // Only inputs still where they were read: a deleted input's inode may be reused by a new
+      // file (a later test's scratch folder in one process, or a file made during the run).
+      struct stat now {};
+      if (::stat(in.path.c_str(), &now) != 0 || !same_file(now, in) || S_ISDIR(now.st_mode) != in.is_folder) continue;
       const bool hit = same_file(st, in) || (resolves && same_file(target, in)) ||
                        (in.is_folder && !ec && inside(canonical, in.path)) ||
                        (S_ISDIR(st.st_mode) && !ec && inside(in.path, canonical));

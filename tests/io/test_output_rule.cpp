@@ -81,6 +81,15 @@ TEST_F(OutputRule, AnInputNotedWhileWritingIsCheckedAtCommit) {
   EXPECT_EQ(read(dir / "a.txt"), "input");
 }
 
+TEST_F(OutputRule, AnInputDeletedSinceIsNoLongerProtected) {
+  // Its inode may be reused by any new file; only the file still at the input's path counts.
+  fs::create_directories(dir / "in");
+  note_input(dir / "in");
+  fs::remove_all(dir / "in");
+  test::write_bytes(dir / "in", "a new file where the input was");
+  EXPECT_NO_THROW(check_output(dir / "in", true));
+}
+
 TEST_F(OutputRule, AFolderInputProtectsWhatIsInItAndWhatHoldsIt) {
   fs::create_directories(dir / "frames");
   test::write_bytes(dir / "frames" / "0001.png", "png");
