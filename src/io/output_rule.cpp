@@ -74,11 +74,11 @@ void check_output(const fs::path& out, bool overwrite, const std::string& what) 
       // file (a later test's scratch folder in one process, or a file made during the run).
       struct stat now {};
       if (::stat(in.path.c_str(), &now) != 0 || !same_file(now, in) || S_ISDIR(now.st_mode) != in.is_folder) continue;
-      const bool hit = same_file(st, in) || (resolves && same_file(target, in)) ||
-                       (in.is_folder && !ec && inside(canonical, in.path)) ||
-                       (S_ISDIR(st.st_mode) && !ec && inside(in.path, canonical));
-      if (hit)
-        throw IoError(name + ": is " + (same_file(st, in) || (resolves && same_file(target, in)) ? "" : "in or holds ") +
+      const bool is_input = same_file(st, in) || (resolves && same_file(target, in));
+      const bool in_or_holds = !ec && ((in.is_folder && inside(canonical, in.path)) ||
+                                       (S_ISDIR(st.st_mode) && inside(in.path, canonical)));
+      if (is_input || in_or_holds)
+        throw IoError(name + ": is " + (is_input ? "" : "in or holds ") +
                       "an input of this run (" + in.path.string() +
                       "); refusing to write over it, even with --overwrite. Choose another output path");
     }
