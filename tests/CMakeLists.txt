@@ -77,8 +77,9 @@ vge_add_test(test_dino_embedder select/test_dino_embedder.cpp)
 target_link_libraries(test_dino_embedder PRIVATE vge_select)
 vge_add_test(test_select select/test_sampling.cpp select/test_kmeans.cpp select/test_kcenter.cpp
              select/test_online_kcenter.cpp select/test_embeddings_file.cpp select/test_weightfree_embedder.cpp
-             select/test_frames.cpp select/test_select.cpp)
-target_link_libraries(test_select PRIVATE vge_select)
+             select/test_frames.cpp select/test_select.cpp select/test_sequence_path.cpp
+             select/test_selection_targets.cpp)
+target_link_libraries(test_select PRIVATE vge_select vge_eval)
 # --- model issue tests ---
 vge_add_test(test_preprocess io/test_preprocess.cpp io/test_image_transform.cpp)
 target_link_libraries(test_preprocess PRIVATE vge_io)

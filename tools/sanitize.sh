@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # AddressSanitizer + UndefinedBehaviorSanitizer run: configures build-asan/ (gcc, -O1 -g,
 # -fsanitize=address,undefined -fno-sanitize-recover=all), builds what the chosen tests need and
-# runs the host-side suites (io, eval, select, quant, safetensors, checkpoints, the eval CLI) and
+# runs the host-side suites (io, eval, select, quant and the quantized-file reader, safetensors, checkpoints, the eval CLI) and
 # the tiny-model GPU tests on lavapipe (runtime, model forward, infer and reconstruct CLIs).
 # Exits non-zero on any sanitizer report or failing test; the logs are in build-asan/sanitize/.
 #   tools/sanitize.sh            configure (once) + build + test
@@ -31,6 +31,7 @@ suites=(
   "test_preprocess:*"
   "test_select:*"
   "test_quant:*"
+  "test_quant_file:*"
   "test_runtime:*"
   "test_model_forward:*TinyA*:*Geometry*:*Residency*:-*MemoryOnly1B*:*RealWidth*:*RealGrid*"
   "test_infer_cli:*"

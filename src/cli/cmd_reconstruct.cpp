@@ -22,7 +22,7 @@ namespace {
 struct ReconstructArgs {
   std::string input, weights, config, out = "reconstruction", select = "kcenter", mode = "crop";
   std::string heads = "camera,depth,point", points_from = "depth", residency = "auto";
-  std::string embedding = "dino", pooling = "cls";
+  std::string embedding = "dino", pooling = "cls", metric = "path";
   int embed_res = 224;
   int64_t frames = 8, stride = 1, track_points = 256;
   uint64_t seed = 0;
@@ -61,6 +61,7 @@ void run(const ReconstructArgs& a) {
   o.out = a.out;
   o.config = a.config;
   o.frames.strategy = a.select;
+  o.frames.metric = select::parse_metric(a.metric);
   o.frames.frames = a.frames;
   o.frames.frames_given = a.frames_given;
   o.frames.seed = a.seed;
@@ -135,6 +136,11 @@ void add_reconstruct_command(CLI::App& app) {
   cmd->add_option("--frames", a->frames, "frames K to reconstruct from")->capture_default_str();
   cmd->add_option("--select", a->select, "kcenter | kmeans | uniform | random | online-kcenter | all")
       ->check(CLI::IsMember({"kcenter", "kmeans", "uniform", "random", "online-kcenter", "all"}))
+      ->capture_default_str();
+  cmd->add_option("--metric", a->metric,
+                  "what kcenter and online-kcenter cover: path (the embedding's path along the sequence) | "
+                  "embedding (plain distances, for unordered photo collections); see `select --help`")
+      ->check(CLI::IsMember({"path", "embedding"}))
       ->capture_default_str();
   cmd->add_option("--seed", a->seed, "seed of random and kmeans")->capture_default_str();
   cmd->add_option("--stride", a->stride, "keep every stride-th frame of INPUT before selecting")

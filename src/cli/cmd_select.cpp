@@ -26,7 +26,7 @@ namespace vge::cli {
 namespace {
 
 struct SelectArgs {
-  std::string input, strategy = "kcenter", first = "frame0", pooling = "cls";
+  std::string input, strategy = "kcenter", metric = "path", first = "frame0", pooling = "cls";
   std::string embeddings, embeddings_out, weights, model_config, sheet, out;
   int64_t k = 0, stride = 1;
   uint64_t seed = 0;
@@ -52,10 +52,18 @@ Embeddings: without --weights, a weight-free embedding (16x16 grayscale thumbnai
 non-1B checkpoints).
 
 Strategies: uniform u_j = floor(j(N-1)/(k-1)); random (distinct, --seed); kmeans
-(k-means++ seeding, Lloyd, the frame nearest each mean; reports the inertia); kcenter
-(farthest-first from --first, distances on the GPU; reports the covering radius);
-online-kcenter (the doubling algorithm over the frames in order, O(k) memory; reports
-its radius next to offline kcenter's). Indices are printed in ascending order.)";
+(k-means++ seeding, Lloyd, the frame nearest each mean; reports the inertia); kcenter and
+online-kcenter cover --metric:
+  path (default): the embedding's path length along the sequence, frame by frame (plus
+    half the mean step, so time always counts): k-center in it is solved exactly, and it
+    follows the camera where plain embedding distances saturate (README, *Selection*);
+  embedding: the plain distance between embeddings, for unordered photo collections
+    (farthest-first from --first, distances on the GPU, a 2-approximation).
+online-kcenter takes the frames in order, as a live camera gives them: on the path it keeps
+a sketch of 8k path positions and one embedding; on the embedding it runs the doubling
+algorithm (at most 2k+1 embeddings held). It reports its radius next to offline kcenter's. Every strategy reports
+both objectives (the embedding covering radius, the path radius) and the longest run of
+unchosen frames. Indices are printed in ascending order.)";
 
 void warn(nlohmann::json& warnings, const std::string& w) {
   std::fprintf(stderr, "vggt-edge: warning: %s\n", w.c_str());
@@ -98,6 +106,7 @@ void run_select(const SelectArgs& a) {
   opt.strategy = select::parse_strategy(a.strategy);
   opt.k = a.k;
   opt.seed = a.seed;
+  opt.metric = select::parse_metric(a.metric);
   opt.first = select::parse_first_centre(a.first);
   opt.max_iters = a.max_iters;
   const select::EmbedderOptions eopt{a.weights, select::parse_pooling(a.pooling), a.embed_res, a.model_config};
@@ -161,6 +170,9 @@ void run_select(const SelectArgs& a) {
       {"objective", {{"name", r.objective_name.empty() ? "covering_radius" : r.objective_name},
                      {"value", r.objective_name.empty() ? r.covering_radius : r.objective}}},
       {"covering_radius", r.covering_radius},
+      {"path_radius", r.path_radius},
+      {"path_mean", r.path_mean},
+      {"max_gap_frames", r.max_gap_frames},
       {"details", r.details},
       {"timings_ms", {{"embed", embed_ms}, {"select", select_ms}}},
       {"warnings", warnings},
@@ -180,13 +192,16 @@ void run_select(const SelectArgs& a) {
   std::printf("%s: %lld of %lld frames (%s %s), embedding %s\n", select::strategy_name(r.strategy), (long long)r.k,
               (long long)emb.n, out["source"].get<std::string>().c_str(), out["input"].get<std::string>().c_str(),
               emb.method.c_str());
-  if (!r.objective_name.empty() && r.objective_name != "covering_radius")
+  if (!r.objective_name.empty() && r.objective_name != "covering_radius" && r.objective_name != "path_radius")
     std::printf("  %s %.6g\n", r.objective_name.c_str(), r.objective);
-  std::printf("  covering radius %.6g", r.covering_radius);
+  std::printf("  covering radius %.6g (embedding), path radius %.6g (mean %.6g), longest gap %lld frames",
+              r.covering_radius, r.path_radius, r.path_mean, (long long)r.max_gap_frames);
   if (r.details.contains("offline_kcenter_radius"))
-    std::printf("  (offline kcenter %.6g; online bound %.6g, optimum >= %.6g)",
+    std::printf("\n  offline kcenter %.6g; online bound %.6g, optimum >= %.6g",
                 r.details["offline_kcenter_radius"].get<double>(), r.details["radius_bound"].get<double>(),
                 r.details["optimum_lower_bound"].get<double>());
+  if (r.details.contains("offline_kcenter_path_radius"))
+    std::printf("\n  offline kcenter path radius %.6g", r.details["offline_kcenter_path_radius"].get<double>());
   if (r.details.contains("backend")) std::printf("  [%s]", r.details["backend"].get<std::string>().c_str());
   std::printf("\n  index  frame\n");
   for (int64_t i : r.indices) std::printf("  %5lld  %s\n", (long long)i, name_of(i).c_str());
@@ -205,7 +220,10 @@ void add_select_command(CLI::App& app) {
       ->capture_default_str();
   cmd->add_option("--k", a->k, "frames to select (k > N: all N, with a warning)")->required();
   cmd->add_option("--seed", a->seed, "seed of random, kmeans (k-means++) and --first random")->capture_default_str();
-  cmd->add_option("--first", a->first, "kcenter's first centre: frame0 | medoid | random")
+  cmd->add_option("--metric", a->metric, "what kcenter and online-kcenter cover: path | embedding")
+      ->check(CLI::IsMember({"path", "embedding"}))
+      ->capture_default_str();
+  cmd->add_option("--first", a->first, "kcenter's first centre with --metric embedding: frame0 | medoid | random")
       ->check(CLI::IsMember({"frame0", "medoid", "random"}))
       ->capture_default_str();
   cmd->add_option("--max-iters", a->max_iters, "kmeans: Lloyd iterations at most")->check(CLI::NonNegativeNumber)->capture_default_str();

@@ -30,6 +30,7 @@
 #include "pipeline/subset_cameras.h"
 #include "pipeline/weights_locator.h"
 #include "select/embedder.h"
+#include "select/embeddings_file.h"
 #include "select/sampling.h"
 #include "select/select.h"
 
@@ -42,6 +43,7 @@ using Clock = std::chrono::steady_clock;
 struct SweepArgs {
   std::string dataset, out, weights, config, strategies = "uniform,random,kmeans,kcenter", sizes = "5,10,15,20,30";
   std::string embedding, pooling = "cls";  // embedding empty: dino with weights, weightfree without
+  std::string embeddings_file;             // --embeddings: the pool's embeddings, precomputed
   int seeds = 5, target_size = 518, embed_res = 224;
   double max_dt = 0.02;
   bool json = false, overwrite = false, model_options_given = false;
@@ -120,7 +122,7 @@ eval::SweepConfig parse_config(const SweepArgs& a, bool& needs_embeddings) {
   config.seeds = a.seeds;
   needs_embeddings = false;
   for (const auto& s : config.strategies) {
-    const auto st = select::parse_strategy(s);  // names the valid choices on error
+    const auto st = select::parse_strategy_spec(s).strategy;  // names the valid choices on error
     needs_embeddings |= st != select::Strategy::Uniform && st != select::Strategy::Random;
   }
   return config;
@@ -167,7 +169,7 @@ void run(const SweepArgs& a) {
   const eval::SweepConfig config = parse_config(a, needs_embeddings);
   const auto weights = model_weights(a);
   const select::EmbedderOptions embedding = embedder_options(a, weights);
-  for (const auto& in : {a.dataset, a.config}) io::note_input(in);
+  for (const auto& in : {a.dataset, a.config, a.embeddings_file}) io::note_input(in);
   if (weights) io::note_input(weights->path);
   // Before any work, so an occupied --out fails at once; the folder appears only when complete.
   io::StagedOutputDir out(a.out, a.overwrite, "results.csv");
@@ -192,20 +194,26 @@ void run(const SweepArgs& a) {
                    scorer->device_name().c_str());
   }
   select::Embeddings emb;
-  if (needs_embeddings) {
+  if (needs_embeddings && !a.embeddings_file.empty()) {
+    emb = select::read_embeddings(a.embeddings_file);
+    if (emb.n != int64_t(pool.size()))
+      throw Error(a.embeddings_file + " holds " + std::to_string(emb.n) + " embeddings but " + a.dataset + " has " +
+                  std::to_string(pool.size()) + " frames with ground truth (the sweep's pool, in order)");
+  } else if (needs_embeddings) {
     if (tty) std::fprintf(stderr, "embedding %zu frames ...", pool.size());
     emb = embed_pool(pool, embedding);  // the embedder's device memory is freed before the model runs
     if (tty) std::fprintf(stderr, "\r\033[K");
   }
 
   const eval::SubsetChooser choose = [&](const std::string& strategy, int n, int k, uint64_t seed) {
-    const auto st = select::parse_strategy(strategy);
+    const auto [st, metric] = select::parse_strategy_spec(strategy);
     std::vector<int64_t> idx;
     if (st == select::Strategy::Uniform) idx = select::select_uniform(n, k);
     else if (st == select::Strategy::Random) idx = select::select_random(n, k, seed);
     else {
       select::SelectOptions o;
       o.strategy = st;
+      o.metric = metric;
       o.k = k;
       o.seed = seed;
       idx = select::select_frames(emb, o, nullptr).indices;  // CPU: the pools here are small
@@ -299,7 +307,8 @@ head only, and the ATE RMSE of its cameras after Sim(3) alignment to the ground 
 reconstruct does: with weights the checkpoint's own DINOv2 (--embedding weightfree: the
 weight-free sweep's subsets), without them the weight-free embedding.)");
   cmd->add_option("dataset", a->dataset, "ETH3D/TUM folder (rgb.txt + groundtruth.txt)")->required();
-  cmd->add_option("--strategies", a->strategies, "comma-separated: uniform,random,kmeans,kcenter,online-kcenter")
+  cmd->add_option("--strategies", a->strategies, "comma-separated: uniform,random,kmeans,kcenter,online-kcenter; kcenter and online-kcenter "
+                  "take a metric, e.g. kcenter:embedding (default :path)")
       ->capture_default_str();
   cmd->add_option("--sizes", a->sizes, "comma-separated subset sizes")->capture_default_str();
   cmd->add_option("--seeds", a->seeds, "runs per strategy and size (seeds 0..N-1), reported as mean +- std")
@@ -312,6 +321,10 @@ weight-free sweep's subsets), without them the weight-free embedding.)");
   cmd->add_option("--embedding", a->embedding,
                   "kmeans/kcenter embedding: dino (the checkpoint's DINOv2; the default with weights) | weightfree")
       ->check(CLI::IsMember({"dino", "weightfree"}));
+  cmd->add_option("--embeddings", a->embeddings_file,
+                  "precomputed embeddings of the frames with ground truth, in order (`select --embeddings-out`): "
+                  "no frame is read")
+      ->excludes("--embedding");
   cmd->add_option("--pooling", a->pooling, "dino: cls (CLS token) | mean (mean of patch tokens)")
       ->check(CLI::IsMember({"cls", "mean"}))
       ->capture_default_str();

@@ -1,6 +1,7 @@
 #include "pipeline/demo.h"
 
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <memory>
 
@@ -73,6 +74,25 @@ nlohmann::json coverage_json(const eval::Coverage& c) {
           {"rotation_radius_deg", c.rotation_radius_deg}};
 }
 
+// Which strategy covered the cameras best (radius, then mean) and why, in one line.
+std::string coverage_verdict(const nlohmann::json& strategies) {
+  std::string best;
+  double best_radius = 0, best_mean = 0;
+  for (const auto& [name, j] : strategies.items()) {
+    const double radius = j["coverage"]["pose_radius"], mean = j["coverage"]["pose_mean"];
+    if (best.empty() || radius < best_radius - 1e-12 || (std::abs(radius - best_radius) <= 1e-12 && mean < best_mean))
+      best = name, best_radius = radius, best_mean = mean;
+  }
+  const double kc = strategies["kcenter"]["coverage"]["pose_radius"], un = strategies["uniform"]["coverage"]["pose_radius"];
+  char line[400];
+  std::snprintf(line, sizeof line,
+                "  best coverage: %s (radius %.3f). kcenter %s uniform (%.3f vs %.3f): it covers the path the "
+                "embedding walks along the sequence, so frames go where the view changes most; uniform spaces them "
+                "evenly in time, which is hard to beat when the camera moves at a steady pace",
+                best.c_str(), best_radius, kc < un - 1e-12 ? "beats" : kc <= un + 1e-12 ? "ties" : "trails", kc, un);
+  return line;
+}
+
 // Selection with each strategy: contact sheet, choice, and its ground-truth coverage.
 void make_folder(const fs::path& dir) {
   std::error_code ec;
@@ -108,6 +128,7 @@ nlohmann::json run_selection(const Pool& p, int64_t k, const fs::path& out, Cont
     if (cb.say) cb.say(line);
   }
   io::write_file_atomic(out / "coverage" / "coverage.csv", csv, false);
+  if (cb.say) cb.say(coverage_verdict(strategies));
   return strategies;
 }
 

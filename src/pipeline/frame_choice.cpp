@@ -86,6 +86,7 @@ FrameChoice choose_frames(const FrameChoiceOptions& o, Context* gpu, const fs::p
       warn("--frames " + std::to_string(o.frames) + " is more than the " + std::to_string(emb.n) +
            " frames read: using all " + std::to_string(emb.n));
     so.seed = o.seed;
+    so.metric = o.metric;
     r = select::select_frames(emb, so, gpu);
     for (const auto& w : r.warnings)
       if (warn) warn(w);
@@ -147,11 +148,14 @@ FrameChoice choose_frames(const FrameChoiceOptions& o, Context* gpu, const fs::p
                  {"k", int64_t(c.frames.size())},
                  {"embedding", emb.method},
                  {"covering_radius", r.covering_radius},
+                 {"path_radius", r.path_radius},
+                 {"max_gap_frames", r.max_gap_frames},
                  {"objective", {{"name", r.objective_name.empty() ? "covering_radius" : r.objective_name},
                                 {"value", r.objective_name.empty() ? r.covering_radius : r.objective}}},
                  {"resolutions", res},
                  {"frames", chosen}};
   if (o.strategy == "random" || o.strategy == "kmeans") c.selection["seed"] = o.seed;
+  if (o.strategy == "kcenter" || o.strategy == "online-kcenter") c.selection["metric"] = select::metric_name(o.metric);
   return c;
 }
 

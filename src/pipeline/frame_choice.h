@@ -17,6 +17,7 @@
 
 #include "io/frames.h"
 #include "select/embedder.h"
+#include "select/select.h"
 
 namespace vge {
 class Context;
@@ -29,6 +30,7 @@ struct FrameChoiceOptions {
   std::string strategy = "kcenter";  // uniform | random | kmeans | kcenter | online-kcenter | all
   int64_t frames = 8;                // K (ignored by "all"); more than the frames read: all of them
   bool frames_given = true;          // the user asked for K (a larger K than the input warns)
+  select::Metric metric = select::Metric::Path;  // kcenter, online-kcenter
   uint64_t seed = 0;                 // random, kmeans
   int64_t stride = 1;                // keep every stride-th frame of the source
   bool strict = false;               // an unreadable frame is an error instead of skipped

@@ -11,6 +11,7 @@ add_library(vge_select STATIC
   kmeans.cpp
   kcenter.cpp
   online_kcenter.cpp
+  sequence_path.cpp
   select.cpp
   contact_sheet.cpp)
 target_include_directories(vge_select PUBLIC ${PROJECT_SOURCE_DIR}/src ${PROJECT_SOURCE_DIR}/include)

@@ -23,11 +23,27 @@ enum class Strategy { Uniform, Random, KMeans, KCenter, OnlineKCenter };
 Strategy parse_strategy(const std::string& s);  // throws vge::Error naming the choices
 const char* strategy_name(Strategy s);
 
+// The distance k-center and online k-center cover (select/sequence_path.h): `path`, the
+// embedding's path length along the sequence (the default: frames are a sequence), or
+// `embedding`, the plain distance between embeddings (for unordered photo collections).
+enum class Metric { Path, Embedding };
+Metric parse_metric(const std::string& s);  // "path" | "embedding"
+const char* metric_name(Metric m);
+
+// "kcenter", "kcenter:embedding", "online-kcenter:path", ...: a strategy and, for the two
+// k-centers, the metric (default path), so one sweep can compare both.
+struct StrategySpec {
+  Strategy strategy = Strategy::KCenter;
+  Metric metric = Metric::Path;
+};
+StrategySpec parse_strategy_spec(const std::string& s);
+
 struct SelectOptions {
   Strategy strategy = Strategy::KCenter;
   int64_t k = 0;
   uint64_t seed = 0;                        // random, kmeans, kcenter --first random
-  FirstCentre first = FirstCentre::Frame0;  // kcenter
+  Metric metric = Metric::Path;             // kcenter, online-kcenter
+  FirstCentre first = FirstCentre::Frame0;  // kcenter on the embedding metric
   int max_iters = 100;                      // kmeans
 };
 
@@ -37,6 +53,9 @@ struct SelectionResult {
   int64_t k = 0;                      // after clamping to n
   std::vector<int64_t> indices;       // ascending, k distinct frames
   double covering_radius = 0;         // max_i min_{c chosen} ||x_i - x_c||
+  double path_radius = 0;             // the same in path distance (both objectives, always)
+  double path_mean = 0;               // mean_i min_c |s_i - s_c|
+  int64_t max_gap_frames = 0;         // most consecutive frames with no chosen frame among them
   std::string objective_name;         // "inertia", "covering_radius", ...
   double objective = 0;
   nlohmann::json details;             // strategy-specific figures (iterations, bounds, backend, ...)

@@ -77,6 +77,16 @@ void expect_no_debris(const fs::path& folder, const std::string& stem) {
     EXPECT_EQ(e.path().filename().string().rfind(stem, 0), std::string::npos) << "left behind: " << e.path();
 }
 
+// What every clean stop shows: the signal went out mid-run, the exit code is 128 + signal, the
+// one-line message names what was interrupted, and neither the output nor debris is left.
+void expect_clean_stop(const Interrupted& r, int rc, const std::string& message, const fs::path& out) {
+  ASSERT_TRUE(r.sent) << "the run ended (rc " << r.rc << ") before its partial output appeared:\n" << r.err;
+  EXPECT_EQ(r.rc, rc) << r.err;
+  EXPECT_NE(r.err.find(message), std::string::npos) << r.err;
+  EXPECT_FALSE(fs::exists(out));
+  expect_no_debris(out.parent_path(), out.stem().string());
+}
+
 TEST(Interrupt, SigintDuringReconstructRemovesThePartialFolderAndExits130) {
   ScratchDir tmp;
   fs::create_directories(tmp / "work");
@@ -87,13 +97,9 @@ TEST(Interrupt, SigintDuringReconstructRemovesThePartialFolderAndExits130) {
                                     (kTinyDir / "config.json").string(), "--target-size", "56", "--frames", "3",
                                     "--out", out.string()},
                                    out.string() + ".partial-", SIGINT);
-  ASSERT_TRUE(r.sent) << "the run ended (rc " << r.rc << ") before its output folder appeared:\n" << r.err;
-  EXPECT_EQ(r.rc, 130) << r.err;
+  expect_clean_stop(r, 130, "vggt-edge: interrupted by SIGINT during ", out);
   EXPECT_NE(r.err.find("stopping at the next safe point"), std::string::npos) << r.err;
-  EXPECT_NE(r.err.find("vggt-edge: interrupted by SIGINT during "), std::string::npos) << r.err;
   EXPECT_NE(r.err.find("partial outputs were removed"), std::string::npos) << r.err;
-  EXPECT_FALSE(fs::exists(out));
-  expect_no_debris(tmp / "work", "out");
 }
 
 TEST(Interrupt, SigtermDuringACheckpointWriteRemovesTheTempFileAndExits143) {
@@ -102,11 +108,7 @@ TEST(Interrupt, SigtermDuringACheckpointWriteRemovesTheTempFileAndExits143) {
   const fs::path out = tmp / "work" / "big.safetensors";
   // VGGT-1B's 4.8 GB, generated tensor by tensor: stopped after the first tensors.
   const auto r = run_and_interrupt(tmp, {VGE_RANDOM_CHECKPOINT, "--out", out.string()}, out.string() + ".tmp-", SIGTERM);
-  ASSERT_TRUE(r.sent) << "the run ended (rc " << r.rc << ") before its temp file appeared:\n" << r.err;
-  EXPECT_EQ(r.rc, 143) << r.err;
-  EXPECT_NE(r.err.find("make_random_checkpoint: interrupted by SIGTERM during writing "), std::string::npos) << r.err;
-  EXPECT_FALSE(fs::exists(out));
-  expect_no_debris(tmp / "work", "big");
+  expect_clean_stop(r, 143, "make_random_checkpoint: interrupted by SIGTERM during writing ", out);
 }
 
 TEST(Interrupt, ASecondSignalStopsAtOnceAndTheNextRunClearsTheDebris) {

@@ -45,6 +45,7 @@ TEST(SelectFrames, ObjectivesAreReported) {
   EXPECT_EQ(km.objective_name, "inertia");
   EXPECT_GT(km.objective, 0);
   o.strategy = Strategy::KCenter;
+  o.metric = select::Metric::Embedding;
   const auto kc = select::select_frames(e, o, nullptr);
   EXPECT_EQ(kc.objective_name, "covering_radius");
   EXPECT_EQ(kc.details["backend"], "cpu");
@@ -54,6 +55,35 @@ TEST(SelectFrames, ObjectivesAreReported) {
   EXPECT_LE(on.covering_radius, on.details["radius_bound"].get<double>() + 1e-9);
   // Farthest-first is a 2-approximation, so the online radius cannot beat half of it.
   EXPECT_GE(on.covering_radius, kc.covering_radius / 2 - 1e-9);
+
+  // The path metric (the default): its objective is the path radius, exact, so no other
+  // strategy covers the path better; every result reports both objectives.
+  o.metric = select::Metric::Path;
+  o.strategy = Strategy::KCenter;
+  const auto kp = select::select_frames(e, o, nullptr);
+  EXPECT_EQ(kp.objective_name, "path_radius");
+  EXPECT_EQ(kp.objective, kp.path_radius);
+  EXPECT_NEAR(kp.covering_radius, radius_of(e, kp.indices), 1e-9);
+  for (Strategy s : kAll) {
+    o.strategy = s;
+    const auto r = select::select_frames(e, o, nullptr);
+    EXPECT_GE(r.path_radius, kp.path_radius - 1e-12) << select::strategy_name(s);
+    EXPECT_GT(r.path_mean, 0) << select::strategy_name(s);
+    EXPECT_GE(r.max_gap_frames, 1) << select::strategy_name(s);
+  }
+  o.strategy = Strategy::OnlineKCenter;
+  const auto op = select::select_frames(e, o, nullptr);
+  EXPECT_NEAR(op.details["offline_kcenter_path_radius"].get<double>(), kp.path_radius, 1e-9);
+}
+
+TEST(SelectFrames, StrategySpecsNameAMetric) {
+  EXPECT_EQ(select::parse_strategy_spec("kcenter").metric, select::Metric::Path);
+  const auto spec = select::parse_strategy_spec("online-kcenter:embedding");
+  EXPECT_EQ(spec.strategy, Strategy::OnlineKCenter);
+  EXPECT_EQ(spec.metric, select::Metric::Embedding);
+  EXPECT_THROW(select::parse_strategy_spec("uniform:path"), UsageError);
+  EXPECT_THROW(select::parse_strategy_spec("kcenter:time"), UsageError);
+  EXPECT_THROW(select::parse_metric("geodesic"), UsageError);
 }
 
 TEST(SelectFrames, KRules) {
