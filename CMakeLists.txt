@@ -3,7 +3,7 @@ project(vggt_edge VERSION 0.1.0 LANGUAGES CXX)
 
 # vggt-edge: VGGT on Vulkan compute. One CMake library per src/ folder so the
 # dependency graph reads from the build files:
-#   runtime <- ops <- model <- select, quant, profile <- cli ;  io, eval are host-only.
+#   runtime <- ops <- model <- select, quant, profile <- cli ;  io, eval, view are host-only.
 
 set(CMAKE_CXX_STANDARD 20)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
@@ -66,6 +66,7 @@ add_subdirectory(src/select)
 add_subdirectory(src/model)
 add_subdirectory(src/quant)
 add_subdirectory(src/profile)  # profiler issue: `vggt-edge profile`
+add_subdirectory(src/view)  # viewer issue: `vggt-edge view`, `reconstruct --view`
 add_subdirectory(src/pipeline)  # --- main job issue ---: `reconstruct`, `demo`
 add_subdirectory(src/cli)
 add_subdirectory(tools)

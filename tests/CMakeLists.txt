@@ -136,3 +136,9 @@ target_link_libraries(test_quant PRIVATE vge_quant vge_model vge_ops)
 # Host-only (no device, no fixture): malformed metadata of quantised files (tools/fuzz.sh's findings).
 vge_add_test(test_quant_file quant/test_quantized_file_metadata.cpp)
 target_link_libraries(test_quant_file PRIVATE vge_quant)
+# --- viewer issue tests ---: `view` and `reconstruct --view` (the program), the page in Chromium
+vge_add_test(test_view view/test_view_units.cpp view/test_view_cli.cpp view/test_view_browser.cpp)
+target_link_libraries(test_view PRIVATE vge_view vge_pipeline)
+add_dependencies(test_view vggt-edge)
+target_compile_definitions(test_view PRIVATE VGE_CLI="$<TARGET_FILE:vggt-edge>"
+                           VGE_DEMO_DATA="${PROJECT_SOURCE_DIR}/data/demo/tum_fr3_office_sg17")

@@ -40,3 +40,6 @@ target_link_libraries(vggt-edge PRIVATE vge_pipeline)
 target_compile_definitions(vggt-edge PRIVATE VGGT_EDGE_DEMO_DATA="${PROJECT_SOURCE_DIR}/data/demo/tum_fr3_office_sg17")
 # `bench embed --reference` finds tools/reference/official_dino.py beside build/, else here.
 target_compile_definitions(vggt-edge PRIVATE VGGT_EDGE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+# --- viewer issue ---: `view` (and `reconstruct --view`, through the pipeline)
+target_sources(vggt-edge PRIVATE cmd_view.cpp)
+target_link_libraries(vggt-edge PRIVATE vge_view)

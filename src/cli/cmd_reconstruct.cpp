@@ -24,11 +24,11 @@ struct ReconstructArgs {
   std::string heads = "camera,depth,point", points_from = "depth", residency = "auto";
   std::string embedding = "dino", pooling = "cls";
   int embed_res = 224;
-  int64_t frames = 8, stride = 1, track_points = 256;
+  int64_t frames = 8, stride = 1, track_points = 256, view_max_points = int64_t(view::kDefaultMaxPoints);
   uint64_t seed = 0;
   int target_size = 518;
   double conf_percentile = 50, conf_threshold = -1;
-  bool overwrite = false, json = false, quiet = false, strict = false, frames_given = false;
+  bool overwrite = false, json = false, quiet = false, strict = false, frames_given = false, view = false;
 };
 
 constexpr const char* kFooter = R"(
@@ -42,9 +42,9 @@ Weights: --weights, else $VGGT_EDGE_WEIGHTS, else $XDG_CACHE_HOME/vggt-edge/mode
 
 DIR receives: points.ply, colmap/{cameras,images,points3D}.txt, trajectory.tum, depth/<frame>.png
 (16-bit mm) and .pfm (float m), selection.json, report.json; with --heads ...,track also tracks.csv; with ground truth also eval.json,
-trajectory_plot.png and groundtruth.tum. It is written as DIR.partial-<pid> and renamed when
-complete; an existing DIR is refused unless --overwrite (and replaced only if it is a vggt-edge
-output).)";
+trajectory_plot.png and groundtruth.tum; with --view also view.html (the page of `vggt-edge view DIR`).
+It is written as DIR.partial-<pid> and renamed when complete; an existing DIR is refused unless
+--overwrite (and replaced only if it is a vggt-edge output).)";
 
 std::string heads_default_note() { return "camera,depth,point (the default), track (adds tracks.csv)"; }
 
@@ -80,6 +80,11 @@ void run(const ReconstructArgs& a) {
   o.residency = a.residency;
   o.track_points = a.track_points;
   o.overwrite = a.overwrite;
+  if (a.view) {
+    if (a.view_max_points < 1) throw UsageError("--view-max-points " + std::to_string(a.view_max_points) + ": must be at least 1");
+    o.view = view::ViewOptions{};
+    o.view->max_points = size_t(a.view_max_points);
+  }
   pipeline::validate_options(o);  // usage mistakes before looking for weights
   const auto w = pipeline::require_weights(a.weights);
   o.weights = w.path;
@@ -170,6 +175,9 @@ void add_reconstruct_command(CLI::App& app) {
       ->check(CLI::IsMember({"auto", "stream", "resident"}))
       ->capture_default_str();
   cmd->add_option("--out", a->out, "output folder DIR")->capture_default_str();
+  cmd->add_flag("--view", a->view, "also write DIR/view.html, the 3D page of `vggt-edge view`");
+  cmd->add_option("--view-max-points", a->view_max_points, "--view: points in the page at most (a random subset beyond)")
+      ->capture_default_str();
   cmd->add_flag("--overwrite", a->overwrite, "replace an existing DIR (only a vggt-edge output)");
   cmd->add_flag("--json", a->json, "print a machine-readable summary on stdout");
   cmd->add_flag("-q,--quiet", a->quiet, "no progress and no summary");

@@ -23,5 +23,7 @@ void add_profile_command(CLI::App& app);
 // --- main job issue ---
 void add_reconstruct_command(CLI::App& app);
 void add_demo_command(CLI::App& app);
+// --- viewer issue ---
+void add_view_command(CLI::App& app);
 
 }  // namespace vge::cli

@@ -47,6 +47,8 @@ int run(int argc, char** argv) {
   // --- main job issue ---
   vge::cli::add_reconstruct_command(app);
   vge::cli::add_demo_command(app);
+  // --- viewer issue ---
+  vge::cli::add_view_command(app);
   vge::cli::install_stop_signals("vggt-edge");
   // CLI11 reports a mistyped command as "A subcommand is required": name it and the real ones.
   if (argc > 1 && argv[1][0] != '-') {

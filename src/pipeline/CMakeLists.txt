@@ -13,4 +13,4 @@ add_library(vge_pipeline STATIC
   subset_cameras.cpp
   demo.cpp)
 target_include_directories(vge_pipeline PUBLIC ${PROJECT_SOURCE_DIR}/src ${PROJECT_SOURCE_DIR}/include)
-target_link_libraries(vge_pipeline PUBLIC vge_model vge_select vge_eval vge_io)
+target_link_libraries(vge_pipeline PUBLIC vge_model vge_select vge_eval vge_io vge_view)

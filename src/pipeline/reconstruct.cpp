@@ -183,6 +183,16 @@ ReconstructResult run_stages(const ReconstructOptions& o, const ReconstructCallb
   ex.files.push_back("selection.json");
   if (fs::exists(stage_dir / "images")) ex.files.push_back("images/");
 
+  if (o.view) {
+    clock.begin("view");
+    // From the files just written, as `vggt-edge view DIR` would: one way to make the page.
+    view::ViewOptions vo = *o.view;
+    vo.overwrite = false;  // the staging folder is new
+    const auto page = view::write_view_page(stage_dir, vo, warn);
+    ex.files.push_back("view.html");
+    clock.end(std::to_string(page.points_in_page) + " points, " + std::to_string(page.bytes / 1000000) + " MB");
+  }
+
   nlohmann::json timings = clock.timings();
   timings["select_embed"] = choice.embed_seconds;
   timings["select_strategy"] = choice.select_seconds;

@@ -6,17 +6,20 @@
 //   4. inference  VGGT on the Vulkan device
 //   5. export     points.ply, colmap/, trajectory.tum, depth/ (scene_exports.h)
 //   6. eval       when INPUT has ground truth (ground_truth_eval.h)
+//   7. view       with options.view: view.html from the folder's own files (view/view_page.h)
 // then selection.json and report.json, and the folder is renamed into place
 // (staged_output_dir.h): a failure at any step leaves no output folder behind.
 #include <filesystem>
 #include <functional>
 #include <nlohmann/json.hpp>
+#include <optional>
 #include <string>
 
 #include "io/preprocess.h"
 #include "model/config.h"
 #include "pipeline/frame_choice.h"
 #include "pipeline/scene_exports.h"
+#include "view/view_page.h"
 
 namespace vge {
 class Context;
@@ -36,6 +39,7 @@ struct ReconstructOptions {
   CloudOptions cloud;
   std::string residency = "auto";     // weights: auto | stream | resident
   int64_t track_points = 256;         // track head: queries on a grid over frame 0's image
+  std::optional<view::ViewOptions> view;  // also write view.html (its overwrite is not used)
   bool overwrite = false;
 };
 
