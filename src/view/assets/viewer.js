@@ -2,12 +2,15 @@
 // point cloud, the cameras as frusta with their frame thumbnails, the ground-truth cameras
 // after alignment and the trajectory, from the JSON in <script id="scene-data">.
 // Axes are the reconstruction's (OpenCV: x right, y down, z forward), so the page's "up" is -y.
-// It renders on demand (after a change), not in a loop: an idle page costs nothing.
+// It renders on demand, at most once per animation frame however many changes (slider moves,
+// thumbnails decoded) asked for it, and not in a loop: an idle page costs nothing, and a
+// software renderer (SwiftShader draws 2 M points in seconds) is not asked for frames no one sees.
 import * as THREE from "three";
 import { OrbitControls } from "three/addons/controls/OrbitControls.js";
 
 const data = JSON.parse(document.getElementById("scene-data").textContent);
 const $ = (id) => document.getElementById(id);
+const pointCount = $("point-count");
 
 // Colours pass through unchanged: the points' RGB and the thumbnails are already sRGB.
 THREE.ColorManagement.enabled = false;
@@ -85,7 +88,7 @@ function thumbnails(cams, depth) {
     // The texture's v runs bottom-up: the image's top-left pixel corner is uv (0, 1).
     quad.setAttribute("uv", new THREE.Float32BufferAttribute([0, 1, 1, 1, 1, 0, 0, 0], 2));
     quad.setIndex([0, 1, 2, 0, 2, 3]);
-    const texture = textureLoader.load(cam.thumbnail, render);
+    const texture = textureLoader.load(cam.thumbnail, requestRender);
     group.add(new THREE.Mesh(quad, new THREE.MeshBasicMaterial({ map: texture, side: THREE.DoubleSide })));
   }
   return group;
@@ -155,17 +158,25 @@ const controls = new OrbitControls(eye, renderer.domElement);
 controls.target.copy(target);
 controls.update();
 
-function render() { renderer.render(world, eye); }
-controls.addEventListener("change", render);
+let renderPending = false;
+function requestRender() {
+  if (renderPending) return;
+  renderPending = true;
+  requestAnimationFrame(() => {
+    renderPending = false;
+    renderer.render(world, eye);
+    pointCount.dataset.state = "ready";  // drawn at least once
+  });
+}
+controls.addEventListener("change", requestRender);
 window.addEventListener("resize", () => {
   eye.aspect = window.innerWidth / window.innerHeight;
   eye.updateProjectionMatrix();
   renderer.setSize(window.innerWidth, window.innerHeight);
-  render();
+  requestRender();
 });
 
 // --- the panel ---
-const pointCount = $("point-count");
 function applyConfidence() {
   const k = Number($("confidence").value);
   const start = Math.min(count, Math.floor(k * count / 1000));
@@ -191,13 +202,13 @@ function applyColour() {
         q[1000].toPrecision(3) + "</span></div>";
   } else legend.textContent = "";
 }
-$("colour").addEventListener("change", () => { applyColour(); render(); });
-$("confidence").addEventListener("input", () => { applyConfidence(); render(); });
-$("point-size").addEventListener("input", (e) => { pointMaterial.size = Number(e.target.value); render(); });
-$("camera-size").addEventListener("input", (e) => { buildCameraLayers(Number(e.target.value)); render(); });
+$("colour").addEventListener("change", () => { applyColour(); requestRender(); });
+$("confidence").addEventListener("input", () => { applyConfidence(); requestRender(); });
+$("point-size").addEventListener("input", (e) => { pointMaterial.size = Number(e.target.value); requestRender(); });
+$("camera-size").addEventListener("input", (e) => { buildCameraLayers(Number(e.target.value)); requestRender(); });
 for (const [box, layer] of [["show-cameras", layers.cameras], ["show-thumbnails", layers.thumbnails],
                             ["show-trajectory", layers.trajectory], ["show-ground-truth", layers.groundTruth]])
-  $(box).addEventListener("change", (e) => { layer.visible = e.target.checked; render(); });
+  $(box).addEventListener("change", (e) => { layer.visible = e.target.checked; requestRender(); });
 
 if (!rgbColours) { $("colour").value = "confidence"; $("colour").options[0].disabled = true; }
 if (!hasConfidence) { $("confidence").disabled = true; $("colour").options[1].disabled = true; }
@@ -219,5 +230,4 @@ $("notes").innerHTML = notes.join("<br>");
 
 applyColour();
 applyConfidence();
-render();
-pointCount.dataset.state = "ready";
+requestRender();
