@@ -28,7 +28,7 @@ when present.
 
 The page needs no network and no file beside it (three.js is inlined): open it in any browser.
 It costs 12 bytes per point (int16 positions, 8-bit colours, base64) plus ~1.1 MB for the viewer
-and ~6 KB per frame thumbnail: the default --max-points keeps it under 30 MB. A cloud with more
+and ~8 KB per frame thumbnail: the default --max-points keeps it under 30 MB. A cloud with more
 points is downsampled to a random subset, the same on every run. The confidence slider hides the
 least confident points of the page.)";
 

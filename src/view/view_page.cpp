@@ -169,7 +169,10 @@ std::string build_view_page(const ViewScene& scene, const ViewOptions& options, 
                             {"frustum_depth", 0.06 * view["diagonal"].get<double>()},
                             {"files", scene.files}};
   if (contains_script_end(assets::viewer_js())) throw Error("internal error: viewer.js contains </script");
-  const std::string title = "vggt-edge view: " + scene.dir.filename().string();
+  // The folder's own name, also for "out/" or "." (whose filename() is empty or ".").
+  std::error_code ec;
+  const fs::path resolved = fs::weakly_canonical(fs::absolute(scene.dir), ec);
+  const std::string title = "vggt-edge view: " + (ec ? scene.dir : resolved).filename().string();
   const std::string page = fill_template(assets::page_template(),
                                          {{"GENERATOR", "vggt-edge " VGGT_EDGE_VERSION_STRING},
                                           {"TITLE", html_escape(title)},

@@ -4,7 +4,7 @@
 // (view_scene.h) in any browser, with no network and no file beside it.
 //
 // Size: 12 bytes of page per point (int16 positions and 8-bit colours, base64), ~1.1 MB for
-// three.js and the viewer, ~6 KB per frame thumbnail; the default --max-points keeps a page
+// three.js and the viewer, ~8 KB per frame thumbnail; the default --max-points keeps a page
 // of millions of points under 30 MB.
 #include <cstddef>
 #include <cstdint>

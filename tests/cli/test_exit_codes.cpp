@@ -79,6 +79,10 @@ TEST(ExitCodes, EveryCommandTheSameWay) {
       // demo
       {"demo --frames 0", 2, "--frames"},
       {"demo --data " + missing + " --out " + out, 1, "no-such-file"},
+      // view
+      {"view", 2, "dir is required"},
+      {"view " + frames + " --max-points 0", 2, "--max-points 0"},
+      {"view " + missing, 1, "no-such-file"},
   };
   for (const auto& row : rows) {
     const auto r = run_cli(tmp, row.args);
