@@ -1,8 +1,9 @@
 #!/usr/bin/env bash
 # AddressSanitizer + UndefinedBehaviorSanitizer run: configures build-asan/ (gcc, -O1 -g,
 # -fsanitize=address,undefined -fno-sanitize-recover=all), builds what the chosen tests need and
-# runs the host-side suites (io, eval, select, quant, safetensors, checkpoints, the eval CLI) and
-# the tiny-model GPU tests on lavapipe (runtime, model forward, infer and reconstruct CLIs).
+# runs the host-side suites (io, eval, select, quant, safetensors, checkpoints, the eval CLI, the
+# view page's parts) and the tiny-model GPU tests on lavapipe (runtime, model forward, infer and
+# reconstruct CLIs).
 # Exits non-zero on any sanitizer report or failing test; the logs are in build-asan/sanitize/.
 #   tools/sanitize.sh            configure (once) + build + test
 #   VGGT_EDGE_SANITIZE_JOBS=N    build jobs (default: nproc)
@@ -35,6 +36,7 @@ suites=(
   "test_model_forward:*TinyA*:*Geometry*:*Residency*:-*MemoryOnly1B*:*RealWidth*:*RealGrid*"
   "test_infer_cli:*"
   "test_reconstruct:*"
+  "test_view:ViewUnits.*"
 )
 targets=(vggt-edge make_random_checkpoint)
 for s in "${suites[@]}"; do targets+=("${s%%:*}"); done
