@@ -84,12 +84,14 @@ std::string coverage_verdict(const nlohmann::json& strategies) {
       best = name, best_radius = radius, best_mean = mean;
   }
   const double kc = strategies["kcenter"]["coverage"]["pose_radius"], un = strategies["uniform"]["coverage"]["pose_radius"];
-  char line[400];
+  char line[600];
   std::snprintf(line, sizeof line,
-                "  best coverage: %s (radius %.3f). kcenter %s uniform (%.3f vs %.3f): it covers the path the "
-                "embedding walks along the sequence, so frames go where the view changes most; uniform spaces them "
-                "evenly in time, which is hard to beat when the camera moves at a steady pace",
-                best.c_str(), best_radius, kc < un - 1e-12 ? "beats" : kc <= un + 1e-12 ? "ties" : "trails", kc, un);
+                "  best coverage: %s (radius %.3f, mean %.3f; a tie on the radius goes to the lower mean)\n"
+                "  kcenter %s uniform (radius %.3f vs %.3f): k-center covers the path the embedding walks along\n"
+                "  the sequence, so frames go where the view changes most; uniform spaces them evenly in time,\n"
+                "  which is hard to beat while the camera moves at a steady pace",
+                best.c_str(), best_radius, best_mean, kc < un - 1e-12 ? "beats" : kc <= un + 1e-12 ? "ties" : "trails",
+                kc, un);
   return line;
 }
 
