@@ -141,6 +141,9 @@ int run(int argc, char** argv) {
     const int rc = app.exit(e);
     return rc == 0 ? 0 : 2;
   }
+  for (int i = 1; i < argc; ++i)
+    if (std::string(argv[i]) == "--force")
+      std::fprintf(stderr, "make_random_checkpoint: warning: --force is now --overwrite (the old spelling goes in the next release)\n");
 
   io::note_input(config_path);  // never written over, even with --overwrite
   const model::VggtConfig cfg = config_path.empty() ? model::vggt_1b_config() : model::load_config(config_path);

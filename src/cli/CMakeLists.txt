@@ -27,6 +27,22 @@ add_executable(vggt-edge
 target_include_directories(vggt-edge PRIVATE ${PROJECT_SOURCE_DIR}/src)
 find_package(BLAS REQUIRED)  # OpenBLAS: the CPU reference of `bench gemm`
 target_link_libraries(vggt-edge PRIVATE vge_model vge_ops vge_ops_ref CLI11::CLI11 Eigen3::Eigen OpenMP::OpenMP_CXX ${BLAS_LIBRARIES})
+# `--version` names the revision it was built from (a clone without .git: "unknown"). Configure
+# re-runs when HEAD moves, so the name follows commits.
+find_package(Git QUIET)
+if(GIT_FOUND AND EXISTS ${PROJECT_SOURCE_DIR}/.git)
+  execute_process(COMMAND ${GIT_EXECUTABLE} describe --always --dirty --abbrev=10
+                  WORKING_DIRECTORY ${PROJECT_SOURCE_DIR} OUTPUT_VARIABLE VGGT_EDGE_GIT_REVISION
+                  OUTPUT_STRIP_TRAILING_WHITESPACE ERROR_QUIET)
+  foreach(f HEAD logs/HEAD)
+    if(EXISTS ${PROJECT_SOURCE_DIR}/.git/${f})
+      set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/.git/${f})
+    endif()
+  endforeach()
+endif()
+if(VGGT_EDGE_GIT_REVISION)
+  set_source_files_properties(main.cpp PROPERTIES COMPILE_DEFINITIONS VGGT_EDGE_GIT_REVISION="${VGGT_EDGE_GIT_REVISION}")
+endif()
 # The program lives at build/vggt-edge (the README's path), not build/src/cli/.
 set_target_properties(vggt-edge PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})
 target_link_libraries(vggt-edge PRIVATE vge_select)  # selection issue: `select`, `bench kcenter`

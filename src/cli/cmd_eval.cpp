@@ -97,11 +97,13 @@ void run(const EvalArgs& a) {
               a.est.c_str(), pairs.est_total);
   std::printf("paired:       %zu poses by %s\n", pairs.gt.size(), pairs.paired_by.c_str());
   std::printf("alignment:    %s, scale %.6f\n", eval::align_mode_name(mode), ate.alignment.scale);
-  print_stats("ATE (translation)", ate.stats, "");
+  // Translations are in the ground truth's unit (metres for TUM / ETH3D / KITTI / COLMAP from a
+  // metric capture); the estimate is brought into it by the alignment.
+  print_stats("ATE (translation)", ate.stats, "(ground-truth units, m for TUM/ETH3D)");
   if (has_rpe) {
     char what[64];
     std::snprintf(what, sizeof what, "RPE trans (delta %d)", rpe.delta);
-    print_stats(what, rpe.translation, "");
+    print_stats(what, rpe.translation, "(ground-truth units)");
     std::snprintf(what, sizeof what, "RPE rot (delta %d)", rpe.delta);
     print_stats(what, rpe.rotation_deg, "deg");
   }

@@ -38,13 +38,13 @@ struct QuantizeArgs {
 auto progress_printer(const QuantizeArgs& a) {
   const bool show = !a.quiet && !a.json;
   const bool tty = isatty(fileno(stderr));
-  return [show, tty, last = -1](size_t done, size_t total, const std::string& name) mutable {
+  return [show, tty](size_t done, size_t total, const std::string& name) {
     if (!show) return;
     const int pct = int(100 * done / total);
-    if (tty) std::fprintf(stderr, "\r%3d%% %zu/%zu %-60.60s", pct, done, total, name.c_str());
-    else if (pct / 10 != last / 10) std::fprintf(stderr, "%3d%% %zu/%zu %s\n", pct, done, total, name.c_str());
-    last = pct;
-    if (tty && done == total) std::fprintf(stderr, "\n");
+    // On a terminal only (a log or a pipe gets the summary alone), and within 80 columns.
+    if (!tty) return;
+    std::fprintf(stderr, "\r%3d%% %zu/%zu %-50.50s", pct, done, total, name.c_str());
+    if (done == total) std::fprintf(stderr, "\n");
   };
 }
 

@@ -139,7 +139,8 @@ void add_reconstruct_command(CLI::App& app) {
   cmd->add_option("--weights", a->weights, "checkpoint .safetensors (default: $VGGT_EDGE_WEIGHTS, then the cache path)");
   cmd->add_option("--config", a->config, "model config.json (golden-fixture format); default VGGT-1B");
   cmd->add_option("--frames", a->frames, "frames K to reconstruct from")->capture_default_str();
-  cmd->add_option("--select", a->select, "kcenter | kmeans | uniform | random | online-kcenter | all")
+  cmd->add_option("--strategy,--select", a->select,
+                  "kcenter | kmeans | uniform | random | online-kcenter | all (--select: the old spelling)")
       ->check(CLI::IsMember({"kcenter", "kmeans", "uniform", "random", "online-kcenter", "all"}))
       ->capture_default_str();
   cmd->add_option("--metric", a->metric,

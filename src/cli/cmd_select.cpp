@@ -95,7 +95,7 @@ std::unique_ptr<Context> open_gpu(const SelectArgs& a, nlohmann::json& warnings)
 }
 
 void run_select(const SelectArgs& a) {
-  if (a.k <= 0) throw UsageError("--k " + std::to_string(a.k) + ": k must be at least 1");
+  if (a.k <= 0) throw UsageError("--frames " + std::to_string(a.k) + ": must be at least 1");
   if (a.input.empty() && a.embeddings.empty()) throw UsageError("give INPUT (frames) or --embeddings E.safetensors");
   if (!a.sheet.empty() && a.input.empty()) throw UsageError("--sheet needs INPUT: the frames to draw");
   for (const auto& in : {a.input, a.embeddings, a.weights, a.model_config}) io::note_input(in);
@@ -218,7 +218,7 @@ void add_select_command(CLI::App& app) {
   cmd->add_option("--strategy", a->strategy, "uniform | random | kmeans | kcenter | online-kcenter")
       ->check(CLI::IsMember({"uniform", "random", "kmeans", "kcenter", "online-kcenter"}))
       ->capture_default_str();
-  cmd->add_option("--k", a->k, "frames to select (k > N: all N, with a warning)")->required();
+  cmd->add_option("--frames,--k", a->k, "frames K to select (K > N: all N, with a warning; --k: the old spelling)")->required();
   cmd->add_option("--seed", a->seed, "seed of random, kmeans (k-means++) and --first random")->capture_default_str();
   cmd->add_option("--metric", a->metric, "what kcenter and online-kcenter cover: path | embedding")
       ->check(CLI::IsMember({"path", "embedding"}))
@@ -232,7 +232,8 @@ void add_select_command(CLI::App& app) {
   cmd->add_option("--embeddings", a->embeddings, "reuse embeddings from E.safetensors (tensor 'embeddings' [N, D])");
   cmd->add_option("--embeddings-out", a->embeddings_out, "save the embeddings to E.safetensors");
   cmd->add_option("--weights", a->weights, "DINOv2 embeddings from this VGGT checkpoint");
-  cmd->add_option("--model-config", a->model_config, "config.json of the checkpoint (default VGGT-1B)");
+  cmd->add_option("--config,--model-config", a->model_config,
+                  "config.json of the checkpoint (default VGGT-1B; --model-config: the old spelling)");
   cmd->add_option("--pooling", a->pooling, "DINOv2 frame vector: cls | mean (of patch tokens)")
       ->check(CLI::IsMember({"cls", "mean"}))
       ->capture_default_str();

@@ -4,14 +4,22 @@
 // vge::UsageError: an option value or combination that cannot work), 130 / 143 stopped
 // by SIGINT / SIGTERM (cli/stop_signals.h).
 #include <cstdio>
+#include <cstdlib>
 #include <exception>
+#include <iostream>
 #include <string>
 
 #include "cli/commands.h"
 #include "cli/stop_signals.h"
+#include "runtime/context.h"
+#include "runtime/device_select.h"
 #include "runtime/instance.h"
 #include "runtime/vk_check.h"
 #include "vggt_edge/version.h"
+
+#ifndef VGGT_EDGE_GIT_REVISION
+#define VGGT_EDGE_GIT_REVISION "unknown"
+#endif
 
 namespace {
 // With validation on, any message of any Vulkan instance of the run (leaks at device
@@ -25,10 +33,66 @@ int with_validation_check(int rc) {
   return rc == 0 ? 1 : rc;
 }
 
+// `--version`: what a bug report needs: our version and revision, and the Vulkan device and
+// driver a run would use (the same choice as every command: VGGT_EDGE_DEVICE, else the best).
+std::string version_text() {
+  std::string text = "vggt-edge " VGGT_EDGE_VERSION_STRING " (git " VGGT_EDGE_GIT_REVISION ")\n";
+  try {
+    vge::Instance instance(vge::InstanceOptions{false});
+    const auto devices = vge::Context::enumerate(instance);
+    const char* env = std::getenv("VGGT_EDGE_DEVICE");
+    const auto& c = devices[vge::choose_device(devices, env ? env : "")];
+    char line[512];
+    std::snprintf(line, sizeof line, "Vulkan device: %s (%s, Vulkan %u.%u.%u, driver %s)", c.name.c_str(),
+                  c.type.c_str(), VK_API_VERSION_MAJOR(c.api_version), VK_API_VERSION_MINOR(c.api_version),
+                  VK_API_VERSION_PATCH(c.api_version),
+                  c.driver_info.empty() ? c.driver_name.c_str() : c.driver_info.c_str());
+    text += line;
+  } catch (const std::exception& e) {
+    text += std::string("Vulkan device: none usable (") + e.what() + ")";
+  }
+  return text;
+}
+
+// `vggt-edge help [CMD]`: the same text as `--help`, on stdout, exit 0.
+int help(CLI::App& app, int argc, char** argv) {
+  if (argc < 3) {
+    std::cout << app.help();
+    return 0;
+  }
+  for (CLI::App* sub : app.get_subcommands([](const CLI::App*) { return true; }))
+    if (sub->get_name() == argv[2]) {
+      std::cout << sub->help();
+      return 0;
+    }
+  std::fprintf(stderr, "vggt-edge: error: help: unknown command '%s' (vggt-edge help lists them)\n", argv[2]);
+  return 2;
+}
+
+// Old spellings, accepted for one more release (each option has both names), with a warning.
+void warn_old_spellings(int argc, char** argv) {
+  struct Renamed {
+    const char *command, *old_name, *new_name;
+  };
+  static constexpr Renamed kRenamed[] = {
+      {"select", "--k", "--frames"},
+      {"select", "--model-config", "--config"},
+      {"reconstruct", "--select", "--strategy"},
+  };
+  for (int i = 2; i < argc; ++i) {
+    const std::string arg = argv[i];
+    for (const auto& r : kRenamed)
+      if (argv[1] == std::string(r.command) && (arg == r.old_name || arg.rfind(std::string(r.old_name) + "=", 0) == 0))
+        std::fprintf(stderr, "vggt-edge: warning: %s %s is now %s (the old spelling goes in the next release)\n",
+                     r.command, r.old_name, r.new_name);
+  }
+}
+
 int run(int argc, char** argv) {
   CLI::App app{"vggt-edge " VGGT_EDGE_VERSION_STRING
                ": VGGT feed-forward 3D reconstruction on Vulkan compute shaders"};
-  app.set_version_flag("--version", VGGT_EDGE_VERSION_STRING);
+  app.set_version_flag("--version", version_text);
+  app.footer("Run `vggt-edge help COMMAND` or `vggt-edge COMMAND --help` for a command's options.");
   app.require_subcommand(1);
   vge::cli::add_info_command(app);
   vge::cli::add_bench_command(app);
@@ -50,6 +114,13 @@ int run(int argc, char** argv) {
   // --- viewer issue ---
   vge::cli::add_view_command(app);
   vge::cli::install_stop_signals("vggt-edge");
+  // A bare call is a usage error, but a useful one: the commands, as `--help` lists them.
+  if (argc == 1) {
+    std::cerr << app.help();
+    return 2;
+  }
+  if (std::string(argv[1]) == "help") return help(app, argc, argv);
+  warn_old_spellings(argc, argv);
   // CLI11 reports a mistyped command as "A subcommand is required": name it and the real ones.
   if (argc > 1 && argv[1][0] != '-') {
     std::string known;

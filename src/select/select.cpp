@@ -95,13 +95,13 @@ int64_t max_gap(int64_t n, const std::vector<int64_t>& chosen) {
 SelectionResult select_frames(const Embeddings& e, const SelectOptions& o, Context* ctx) {
   validate(e, "embeddings");
   if (e.n == 0) throw Error("no frames to select from");
-  if (o.k <= 0) throw UsageError("--k " + std::to_string(o.k) + ": k must be at least 1");
+  if (o.k <= 0) throw UsageError("--frames " + std::to_string(o.k) + ": must be at least 1");
   SelectionResult r;
   r.strategy = o.strategy;
   r.k_requested = o.k;
   r.k = std::min(o.k, e.n);
   if (o.k > e.n)
-    r.warnings.push_back("--k " + std::to_string(o.k) + " is more than the " + std::to_string(e.n) +
+    r.warnings.push_back("--frames " + std::to_string(o.k) + " is more than the " + std::to_string(e.n) +
                          " frames: selecting all " + std::to_string(e.n));
   double kcenter_radius = -1;
   switch (o.strategy) {

@@ -27,7 +27,11 @@ TEST(ExitCodes, EveryCommandTheSameWay) {
   const std::string ds = q(std::filesystem::path(VGE_TEST_DATA_DIR) / "eval" / "strecha_castle_p30");
   const std::string out = q(tmp / "out"), missing = q(tmp / "no-such-file");
   const std::vector<Row> rows = {
-      {"", 2, "A subcommand is required"},
+      {"", 2, "reconstruct"},  // a bare call lists the commands (a usage error all the same)
+      {"help", 0, "Subcommands:"},
+      {"help select", 0, "--metric"},
+      {"help frobnicate", 2, "unknown command 'frobnicate'"},
+      {"--version", 0, "(git "},
       {"frobnicate", 2, "unknown command 'frobnicate'"},
       {"info --bogus", 2, "--bogus"},
       {"selfcheck --bogus", 2, "--bogus"},
@@ -36,12 +40,12 @@ TEST(ExitCodes, EveryCommandTheSameWay) {
       {"reconstruct " + frames + " " + tiny + " --frames 0 --out " + out, 2, "--frames 0: must be at least 1"},
       {"reconstruct " + frames + " " + tiny + " --heads camera,foo --out " + out, 2, "unknown head 'foo'"},
       {"reconstruct " + frames + " " + tiny + " --embedding foo --out " + out, 2, "--embedding foo"},
-      {"reconstruct " + frames + " " + tiny + " --select foo --out " + out, 2, "--select: foo"},
+      {"reconstruct " + frames + " " + tiny + " --select foo --out " + out, 2, "--strategy: foo"},
       {"reconstruct " + frames + " --weights " + w + " --target-size 50 --out " + out, 2, "--target-size 50"},
       {"reconstruct " + missing + " " + tiny + " --out " + out, 1, "no such file or folder"},
       // select
-      {"select " + frames, 2, "--k is required"},
-      {"select " + frames + " --k 0", 2, "--k 0: k must be at least 1"},
+      {"select " + frames, 2, "--frames is required"},
+      {"select " + frames + " --k 0", 2, "--frames 0: must be at least 1"},
       {"select " + frames + " --k 2 --strategy foo", 2, "--strategy"},
       {"select --k 2", 2, "give INPUT"},
       {"select " + frames + " --k 2 --pooling foo", 2, "--pooling"},
@@ -83,6 +87,10 @@ TEST(ExitCodes, EveryCommandTheSameWay) {
       {"view", 2, "dir is required"},
       {"view " + frames + " --max-points 0", 2, "--max-points 0"},
       {"view " + missing, 1, "no-such-file"},
+      // the selection metric
+      {"select " + frames + " --k 3 --metric geodesic", 2, "--metric"},
+      {"sweep " + ds + " --strategies uniform:path --out " + out, 2, "only kcenter and online-kcenter take a metric"},
+      {"sweep " + ds + " --embeddings " + missing + " --out " + out, 1, "no-such-file"},
   };
   for (const auto& row : rows) {
     const auto r = run_cli(tmp, row.args);

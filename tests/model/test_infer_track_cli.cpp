@@ -63,6 +63,20 @@ TEST(InferTrackCli, QueriesFromInputsOrTextFile) {
   std::filesystem::remove(qfile);
 }
 
+// As the official model: query points in the inputs make the track head run although --heads
+// does not name it (and the named heads still run).
+TEST(InferTrackCli, QueryPointsInTheInputsRunTheTrackHead) {
+  const auto out = temp("implied.safetensors");
+  const CliResult r = run_cli("infer --weights " + kDir + "weights.safetensors --config " + kDir +
+                              "config.json --inputs " + kDir + "inputs.safetensors --heads camera --overwrite --out " +
+                              out.string());
+  ASSERT_EQ(r.code, 0) << r.output;
+  EXPECT_NE(r.output.find("the track head runs too"), std::string::npos) << r.output;
+  expect_track_outputs(out);
+  EXPECT_TRUE(io::SafetensorsFile(out).contains("pose_enc"));
+  std::filesystem::remove(out);
+}
+
 TEST(InferTrackCli, MalformedQueryFileIsRefused) {
   const auto out = temp("bad.safetensors");
   const auto qfile = temp("bad.txt");
