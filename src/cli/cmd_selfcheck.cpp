@@ -1,6 +1,9 @@
-// `vggt-edge selfcheck [--json]`: runs the first kernels on awkward shapes on the
-// selected device and compares them with the CPU references. A quick "does this
-// device compute correctly" for users and for `tools/dev demo`.
+// `vggt-edge selfcheck [--json]`: runs the kernel families the model and selection use
+// (GEMM, LayerNorm, softmax, GELU, attention, k-center distances) on awkward shapes on the
+// selected device and compares them with the CPU references, then prints one summary line.
+// A quick "does this device compute correctly" for users and for `tools/dev demo`; the test
+// suite checks every kernel and format in depth.
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <iostream>
@@ -9,6 +12,7 @@
 
 #include "cli/bench_util.h"
 #include "cli/commands.h"
+#include "ops/attention.h"
 #include "ops/elementwise.h"
 #include "ops/gemm.h"
 #include "ops/layer_norm.h"
@@ -16,6 +20,8 @@
 #include "ops/softmax.h"
 #include "runtime/context.h"
 #include "runtime/vk_check.h"
+#include "select/embeddings.h"
+#include "select/kcenter.h"
 
 namespace vge::cli {
 
@@ -84,7 +90,29 @@ void add_selfcheck_command(CLI::App& app) {
       for (size_t i = 0; i < want.size(); ++i) want[i] = ref::gelu(xh[i]);
       report("gelu", "33x1025", max_rel_err(y.to_host(ctx), want), 1e-6);
     }
+    {  // Attention on the fused QKV layout: 37 tokens (not a tile multiple), 3 heads of 64.
+      const int64_t B = 2, N = 37, H = 3, d = 64, C = H * d;
+      auto qkvh = random_floats(B * N * 3 * C, 31, -2, 2);
+      Tensor qkv = Tensor::from_host(ctx, {B, N, 3 * C}, qkvh.data(), "qkv"), o(ctx, {B, N, C}, DType::F32, "o");
+      ops::attention_qkv(rec, qkv, H, o);
+      rec.run();
+      std::vector<float> want(size_t(B * N * C));
+      ref::attention_qkv(qkvh, B, N, H, d, 1.f / std::sqrt(float(d)), want);
+      report("attention", "2x37x3x64", max_rel_err(o.to_host(ctx), want), 1e-4);
+    }
+    {  // k-center distances: the GPU traversal chooses the same frames as the CPU one.
+      select::Embeddings e;
+      e.n = 301, e.dim = 50;
+      e.data = random_floats(e.n * e.dim, 41);
+      const auto gpu = select::select_kcenter(e, {7, select::FirstCentre::Frame0, 0}, &ctx);
+      const auto cpu = select::farthest_first_cpu(e, 0, 7);
+      const double err = gpu.order == cpu.order ? std::fabs(gpu.radius - cpu.radius) / cpu.radius : INFINITY;
+      report("kcenter", "301x50 k=7", err, 1e-5);
+    }
+    const size_t passed = size_t(std::count_if(results.begin(), results.end(), [](const auto& r) { return r["ok"].template get<bool>(); }));
     if (*json) std::cout << nlohmann::json{{"device", ctx.caps().name}, {"ok", all_ok}, {"checks", results}}.dump(2) << "\n";
+    else
+      std::printf("selfcheck: %zu of %zu checks passed on %s\n", passed, results.size(), ctx.caps().name.c_str());
     if (!all_ok) throw vge::Error("selfcheck failed: a kernel disagrees with its CPU reference on " + ctx.caps().name);
     if (ctx.validation_messages() > 0) throw vge::Error("selfcheck: the validation layer reported problems");
   });

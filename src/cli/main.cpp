@@ -5,9 +5,11 @@
 // by SIGINT / SIGTERM (cli/stop_signals.h).
 #include <cstdio>
 #include <cstdlib>
+#include <stdlib.h>
 #include <exception>
 #include <iostream>
 #include <string>
+#include <vector>
 
 #include "cli/commands.h"
 #include "cli/stop_signals.h"
@@ -88,11 +90,39 @@ void warn_old_spellings(int argc, char** argv) {
   }
 }
 
+// `--device D` (index or name substring) anywhere on the line, before or after the command:
+// it sets VGGT_EDGE_DEVICE for this run, which every device choice reads, and is taken out of
+// the arguments. Returns false (after saying why) when the value is missing.
+bool take_device_option(std::vector<char*>& args) {
+  for (size_t i = 1; i < args.size(); ++i) {
+    const std::string arg = args[i];
+    std::string value;
+    size_t used = 0;
+    if (arg == "--device") {
+      if (i + 1 >= args.size()) {
+        std::fprintf(stderr, "vggt-edge: error: --device needs a value (a device index or name substring; see `vggt-edge info`)\n");
+        return false;
+      }
+      value = args[i + 1], used = 2;
+    } else if (arg.rfind("--device=", 0) == 0) {
+      value = arg.substr(9), used = 1;
+    } else {
+      continue;
+    }
+    ::setenv("VGGT_EDGE_DEVICE", value.c_str(), 1);
+    args.erase(args.begin() + std::ptrdiff_t(i), args.begin() + std::ptrdiff_t(i + used));
+    --i;
+  }
+  return true;
+}
+
 int run(int argc, char** argv) {
   CLI::App app{"vggt-edge " VGGT_EDGE_VERSION_STRING
                ": VGGT feed-forward 3D reconstruction on Vulkan compute shaders"};
   app.set_version_flag("--version", version_text);
-  app.footer("Run `vggt-edge help COMMAND` or `vggt-edge COMMAND --help` for a command's options.");
+  app.footer("Run `vggt-edge help COMMAND` or `vggt-edge COMMAND --help` for a command's options.\n"
+             "--device D (index or name substring, anywhere on the line; `vggt-edge info` lists them) chooses the\n"
+             "Vulkan device, as VGGT_EDGE_DEVICE=D does.");
   app.require_subcommand(1);
   vge::cli::add_info_command(app);
   vge::cli::add_bench_command(app);
@@ -158,4 +188,8 @@ int run(int argc, char** argv) {
 }
 }  // namespace
 
-int main(int argc, char** argv) { return with_validation_check(run(argc, argv)); }
+int main(int argc, char** argv) {
+  std::vector<char*> args(argv, argv + argc);
+  if (!take_device_option(args)) return 2;
+  return with_validation_check(run(int(args.size()), args.data()));
+}

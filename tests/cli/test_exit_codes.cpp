@@ -4,6 +4,8 @@
 // exist). Each row is a real run of the program; none gets as far as loading a model.
 #include <gtest/gtest.h>
 
+#include <nlohmann/json.hpp>
+#include <set>
 #include <string>
 #include <vector>
 
@@ -32,6 +34,8 @@ TEST(ExitCodes, EveryCommandTheSameWay) {
       {"help select", 0, "--metric"},
       {"help frobnicate", 2, "unknown command 'frobnicate'"},
       {"--version", 0, "(git "},
+      {"info --device nonesuch", 1, "matches no device"},
+      {"info --device", 2, "--device needs a value"},
       {"frobnicate", 2, "unknown command 'frobnicate'"},
       {"info --bogus", 2, "--bogus"},
       {"selfcheck --bogus", 2, "--bogus"},
@@ -99,6 +103,28 @@ TEST(ExitCodes, EveryCommandTheSameWay) {
         << "vggt-edge " << row.args << ": expected the message to say \"" << row.says << "\", got:\n" << r.out << r.err;
     EXPECT_FALSE(std::filesystem::exists(tmp / "out")) << "vggt-edge " << row.args << " wrote its output";
   }
+}
+
+}  // namespace
+}  // namespace vge::test
+
+namespace vge::test {
+namespace {
+
+// `selfcheck` covers the kernel families the model and selection use and ends with one
+// summary line; --json carries the same checks.
+TEST(Selfcheck, CoversEveryKernelFamilyAndSaysSo) {
+  ScratchDir tmp;
+  const auto text = run_cli(tmp, "selfcheck");
+  ASSERT_EQ(text.rc, 0) << text.out << text.err;
+  EXPECT_NE(text.out.find("selfcheck: 7 of 7 checks passed on "), std::string::npos) << text.out;
+  const auto json = run_cli(tmp, "selfcheck --json");
+  ASSERT_EQ(json.rc, 0) << json.err;
+  const auto j = nlohmann::json::parse(json.out);
+  EXPECT_TRUE(j["ok"].get<bool>());
+  std::set<std::string> ops;
+  for (const auto& c : j["checks"]) ops.insert(c["op"].get<std::string>());
+  EXPECT_EQ(ops, (std::set<std::string>{"gemm", "layernorm", "softmax", "gelu", "attention", "kcenter"}));
 }
 
 }  // namespace
