@@ -24,6 +24,7 @@ struct ReconstructArgs {
   std::string heads = "camera,depth,point", points_from = "depth", residency = "auto";
   std::string embedding = "dino", pooling = "cls", metric = "path";
   int embed_res = 224;
+  double fps = 0;
   int64_t frames = 8, stride = 1, track_points = 256, view_max_points = int64_t(view::kDefaultMaxPoints);
   uint64_t seed = 0;
   int target_size = 518;
@@ -66,6 +67,7 @@ void run(const ReconstructArgs& a) {
   o.frames.frames_given = a.frames_given;
   o.frames.seed = a.seed;
   o.frames.stride = a.stride;
+  o.frames.fps = a.fps;
   o.frames.strict = a.strict;
   if (a.embedding != "dino" && a.embedding != "weightfree")
     throw UsageError("--embedding " + a.embedding + ": expected dino or weightfree");
@@ -152,6 +154,10 @@ void add_reconstruct_command(CLI::App& app) {
   cmd->add_option("--stride", a->stride, "keep every stride-th frame of INPUT before selecting")
       ->check(CLI::PositiveNumber)
       ->capture_default_str();
+  cmd->add_option("--fps", a->fps,
+                  "videos: keep at most N frames per second of video time before selecting (instead of --stride); "
+                  "trajectory.tum is stamped with the frames' times in seconds")
+      ->check(CLI::PositiveNumber);
   cmd->add_flag("--strict", a->strict, "an unreadable frame is an error (default: skipped with a warning)");
   cmd->add_option("--embedding", a->embedding,
                   "selection embedding (kcenter, kmeans, online-kcenter; uniform and random need none): dino (the "

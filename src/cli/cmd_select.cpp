@@ -29,6 +29,7 @@ struct SelectArgs {
   std::string input, strategy = "kcenter", metric = "path", first = "frame0", pooling = "cls";
   std::string embeddings, embeddings_out, weights, model_config, sheet, out;
   int64_t k = 0, stride = 1;
+  double fps = 0;
   uint64_t seed = 0;
   int max_iters = 100, embed_res = 224, sheet_width = 240;
   bool strict = false, json = false, cpu = false, quiet = false, overwrite = false;
@@ -112,7 +113,7 @@ void run_select(const SelectArgs& a) {
   const select::EmbedderOptions eopt{a.weights, select::parse_pooling(a.pooling), a.embed_res, a.model_config};
 
   nlohmann::json warnings = nlohmann::json::array();
-  io::FrameSourceOptions fopt{a.stride, a.strict, [&](const std::string& w) { warn(warnings, w); }};
+  io::FrameSourceOptions fopt{a.stride, a.strict, [&](const std::string& w) { warn(warnings, w); }, a.fps};
   std::unique_ptr<io::FrameSource> source;
   if (!a.input.empty()) source = io::FrameSource::open(a.input, fopt);
 
@@ -228,6 +229,8 @@ void add_select_command(CLI::App& app) {
       ->capture_default_str();
   cmd->add_option("--max-iters", a->max_iters, "kmeans: Lloyd iterations at most")->check(CLI::NonNegativeNumber)->capture_default_str();
   cmd->add_option("--stride", a->stride, "keep every stride-th frame of INPUT")->check(CLI::PositiveNumber)->capture_default_str();
+  cmd->add_option("--fps", a->fps, "videos: keep at most N frames per second of video time (instead of --stride)")
+      ->check(CLI::PositiveNumber);
   cmd->add_flag("--strict", a->strict, "an unreadable frame is an error (default: skipped with a warning)");
   cmd->add_option("--embeddings", a->embeddings, "reuse embeddings from E.safetensors (tensor 'embeddings' [N, D])");
   cmd->add_option("--embeddings-out", a->embeddings_out, "save the embeddings to E.safetensors");

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cctype>
+#include <cmath>
 #include <fstream>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
@@ -117,7 +118,7 @@ class ImageListSource final : public FrameSource {
           img.release();
         }
       }
-      emit(pos, name, img);
+      emit(pos, name, img, std::nullopt);
     }
   }
 
@@ -137,15 +138,28 @@ class VideoSource final : public FrameSource {
   void decode(const std::function<bool(int64_t)>& wanted, int64_t last, const Emit& emit) override {
     cv::VideoCapture cap = open_capture();
     const auto reported = int64_t(cap.get(cv::CAP_PROP_FRAME_COUNT));
-    int64_t frame = 0;
+    const double rate = cap.get(cv::CAP_PROP_FPS);
+    int64_t frame = 0, kept = 0;
+    double next_time = -1, previous_time = -1;  // --fps: the next time on the 1/fps grid
     for (; cap.grab(); ++frame) {
-      if (frame % options_.stride) continue;
-      const int64_t pos = frame / options_.stride;
+      // The container's time of this frame; where the backend gives none (or it does not
+      // advance), the frame number over the nominal rate.
+      double t = cap.get(cv::CAP_PROP_POS_MSEC) / 1000.0;
+      if (!(t >= 0) || (frame > 0 && !(t > previous_time))) t = rate > 0 ? double(frame) / rate : double(frame);
+      previous_time = t;
+      if (options_.fps > 0) {
+        if (next_time < 0) next_time = t;
+        if (t + 1e-6 < next_time) continue;
+        while (next_time <= t + 1e-6) next_time += 1.0 / options_.fps;
+      } else if (frame % options_.stride) {
+        continue;
+      }
+      const int64_t pos = kept++;
       if (last >= 0 && pos > last) return;
       if (!wanted(pos)) continue;
       cv::Mat img;
       if (!cap.retrieve(img)) img.release();
-      emit(pos, input_.string() + "#" + std::to_string(frame), img);
+      emit(pos, input_.string() + "#" + std::to_string(frame), img, t);
     }
     // grab() cannot tell a corrupt stream from its end; the container's count can.
     if (last < 0 && reported > 0 && frame < reported && options_.warn)
@@ -203,10 +217,14 @@ std::vector<fs::path> tum_paths(const fs::path& list) {
 }  // namespace
 
 std::unique_ptr<FrameSource> FrameSource::open(const fs::path& input, FrameSourceOptions o) {
-  if (o.stride < 1) throw Error("--stride " + std::to_string(o.stride) + ": must be at least 1");
+  if (o.stride < 1) throw UsageError("--stride " + std::to_string(o.stride) + ": must be at least 1");
+  if (o.fps < 0 || !std::isfinite(o.fps)) throw UsageError("--fps: must be a positive number");
+  if (o.fps > 0 && o.stride > 1) throw UsageError("--fps and --stride both thin the frames: give one");
   std::error_code ec;
   if (!fs::exists(input, ec)) throw Error(input.string() + ": no such file or folder");
   auto make_list = [&](const char* kind, std::vector<fs::path> files, const std::string& empty_why) {
+    if (o.fps > 0)
+      throw UsageError("--fps samples a video by its frame times; " + input.string() + " is not a video (use --stride)");
     if (files.empty()) throw Error(input.string() + ": " + empty_why);
     return std::unique_ptr<FrameSource>(new ImageListSource(input, std::move(o), kind, std::move(files)));
   };
@@ -242,11 +260,11 @@ int64_t FrameSource::read_all(const std::function<void(Frame&)>& visit) {
   resolutions_.clear();
   skipped_ = 0;
   int64_t seen = 0;
-  decode([](int64_t) { return true; }, -1, [&](int64_t pos, const std::string& name, cv::Mat& img) {
+  decode([](int64_t) { return true; }, -1, [&](int64_t pos, const std::string& name, cv::Mat& img, std::optional<double> t) {
     ++seen;
     to_bgr8(img);
     if (img.empty()) return unreadable(name, "cannot be read or decoded");
-    Frame f{int64_t(names_.size()), name, img};
+    Frame f{int64_t(names_.size()), name, img, t};
     names_.push_back(name);
     positions_.push_back(pos);
     ++resolutions_[{img.cols, img.rows}];
@@ -269,13 +287,13 @@ void FrameSource::read_selected(std::span<const int64_t> indices, const std::fun
   }
   if (index_of.empty()) return;
   decode([&](int64_t pos) { return index_of.count(pos) > 0; }, last,
-         [&](int64_t pos, const std::string& name, cv::Mat& img) {
+         [&](int64_t pos, const std::string& name, cv::Mat& img, std::optional<double> t) {
            to_bgr8(img);
            if (img.empty()) {
              if (options_.warn) options_.warn(name + ": could not be read again; left out");
              return;
            }
-           Frame f{index_of[pos], name, img};
+           Frame f{index_of[pos], name, img, t};
            visit(f);
          });
 }

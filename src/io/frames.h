@@ -8,7 +8,8 @@
 //     rgb.txt file itself (any .txt whose first entry is "timestamp path");
 //   - a video file (OpenCV VideoCapture);
 //   - a text list of image paths, one per line ('#' comments; relative to the list).
-// `stride` keeps every stride-th frame of any source. Frames that cannot be read or
+// `stride` keeps every stride-th frame of any source; for videos `fps` instead keeps at most
+// fps frames per second of video time, and every video frame carries its time in seconds. Frames that cannot be read or
 // decoded are skipped with a warning naming them, or are an error with `strict`.
 // Frames come out as 8-bit 3-channel BGR of their own size (mixed sizes allowed).
 #include <cstdint>
@@ -16,6 +17,7 @@
 #include <functional>
 #include <map>
 #include <memory>
+#include <optional>
 #include <span>
 #include <string>
 #include <utility>
@@ -33,12 +35,14 @@ struct FrameSourceOptions {
   int64_t stride = 1;
   bool strict = false;
   WarningSink warn;  // null: warnings are dropped
+  double fps = 0;    // videos: > 0 keeps at most fps frames per second of video time (not with stride)
 };
 
 struct Frame {
   int64_t index = 0;  // position among the frames delivered: 0..N-1
   std::string name;   // the image path, or "<video>#<frame number>"
   cv::Mat image;      // CV_8UC3, BGR
+  std::optional<double> seconds;  // videos: the frame's time in the container, seconds
 };
 
 class FrameSource {
@@ -70,7 +74,8 @@ class FrameSource {
   // Visits the frames kept by the stride in order, position = 0, 1, ... among them, up to
   // and including last_position (-1: all). For each position with wanted(position) it
   // decodes and calls emit(position, name, image); an empty image means unreadable.
-  using Emit = std::function<void(int64_t position, const std::string& name, cv::Mat& image)>;
+  using Emit = std::function<void(int64_t position, const std::string& name, cv::Mat& image,
+                                  std::optional<double> seconds)>;
   virtual void decode(const std::function<bool(int64_t position)>& wanted, int64_t last_position,
                       const Emit& emit) = 0;
 

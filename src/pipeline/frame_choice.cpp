@@ -55,7 +55,7 @@ FrameChoice choose_frames(const FrameChoiceOptions& o, Context* gpu, const fs::p
   check_strategy(o.strategy);
   const bool all = o.strategy == "all";
   if (!all && o.frames < 1) throw UsageError("--frames " + std::to_string(o.frames) + ": must be at least 1");
-  auto source = io::FrameSource::open(o.input, {o.stride, o.strict, warn});
+  auto source = io::FrameSource::open(o.input, {o.stride, o.strict, warn, o.fps});
 
   FrameChoice c;
   const auto t_embed = std::chrono::steady_clock::now();
@@ -122,6 +122,7 @@ FrameChoice choose_frames(const FrameChoiceOptions& o, Context* gpu, const fs::p
         if (f.index == fr.index) {
           f.image = png;
           f.export_name = png.filename().string();
+          f.timestamp = fr.seconds;  // the container's time: trajectory.tum in seconds, as evo and TUM tools expect
         }
       saved.insert(fr.index);
     });
@@ -143,6 +144,7 @@ FrameChoice choose_frames(const FrameChoiceOptions& o, Context* gpu, const fs::p
                  {"n", c.n},
                  {"skipped_frames", c.skipped},
                  {"stride", o.stride},
+                 {"fps", o.fps},
                  {"strategy", o.strategy},
                  {"k_requested", all ? c.n : o.frames},
                  {"k", int64_t(c.frames.size())},

@@ -33,6 +33,7 @@ struct FrameChoiceOptions {
   select::Metric metric = select::Metric::Path;  // kcenter, online-kcenter
   uint64_t seed = 0;                 // random, kmeans
   int64_t stride = 1;                // keep every stride-th frame of the source
+  double fps = 0;                    // videos: at most fps frames per second of video time (0: stride)
   bool strict = false;               // an unreadable frame is an error instead of skipped
   select::EmbedderOptions embedder;  // weights empty: the weight-free embedder
 };

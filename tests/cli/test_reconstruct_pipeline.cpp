@@ -281,6 +281,21 @@ TEST(ReconstructPipeline, VideoFramesAreSavedAndExported) {
     const cv::Mat saved = cv::imread((tmp / "out" / "images" / im.name).string(), cv::IMREAD_UNCHANGED);
     EXPECT_EQ(saved.cols, 160) << im.name;
   }
+  // Stamped with the container's frame times (10 fps): frames 0, 5, 11 at 0, 0.5, 1.1 s.
+  const auto traj = io::read_tum_trajectory(tmp / "out" / "trajectory.tum");
+  ASSERT_EQ(traj.size(), 3u);
+  const std::vector<double> want{0.0, 0.5, 1.1};
+  for (size_t i = 0; i < 3; ++i) EXPECT_NEAR(traj.stamps[i], want[i], 1e-3) << i;
+
+  // --fps 5: every other frame (0, 2, ..., 10) before selecting; uniform 3 of the 6.
+  auto by_time = tiny_options(video, tmp / "out5", 3);
+  by_time.frames.strategy = "uniform";
+  by_time.frames.fps = 5;
+  pipeline::reconstruct(by_time, {}, &context());
+  const auto t5 = io::read_tum_trajectory(tmp / "out5" / "trajectory.tum");
+  ASSERT_EQ(t5.size(), 3u);
+  const std::vector<double> want5{0.0, 0.4, 1.0};
+  for (size_t i = 0; i < 3; ++i) EXPECT_NEAR(t5.stamps[i], want5[i], 1e-3) << i;
 }
 
 TEST(ReconstructPipeline, HugeImageIsDownscaled) {

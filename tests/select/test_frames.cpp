@@ -162,6 +162,23 @@ TEST_F(Frames, VideoWithStrideAndReadSelected) {
   const std::vector<int64_t> want{1, 3};
   src->read_selected(want, [&](io::Frame& f) { again.push_back({f.index, (f.image.at<cv::Vec3b>(0, 0)[0] + 5) / 10}); });
   EXPECT_EQ(again, (std::vector<std::pair<int64_t, int>>{{1, 4}, {3, 10}}));
+  // Every video frame carries its time in the container (10 fps: frame 3 at 0.3 s).
+  std::vector<double> seconds;
+  src->read_all([&](io::Frame& f) { seconds.push_back(f.seconds.value_or(-1)); });
+  ASSERT_EQ(seconds.size(), 4u);
+  for (size_t i = 0; i < 4; ++i) EXPECT_NEAR(seconds[i], 0.3 * double(i), 1e-3) << i;
+  // --fps 4 on a 10 fps video: frames on a 0.25 s grid, 0, 3 (0.3), 5 (0.5), 8 (0.8).
+  io::FrameSourceOptions by_time;
+  by_time.fps = 4;
+  auto timed = io::FrameSource::open(video, by_time);
+  std::vector<int> picked;
+  timed->read_all([&](io::Frame& f) { picked.push_back((f.image.at<cv::Vec3b>(0, 0)[0] + 5) / 10 - 1); });
+  EXPECT_EQ(picked, (std::vector<int>{0, 3, 5, 8}));
+  by_time.stride = 2;
+  EXPECT_THROW(io::FrameSource::open(video, by_time), UsageError) << "--fps and --stride together";
+  io::FrameSourceOptions not_video;
+  not_video.fps = 2;
+  EXPECT_THROW(io::FrameSource::open(dir_, not_video), UsageError) << "--fps on an image folder";
   std::ofstream(dir_ / "broken.mp4") << "not a video";
   EXPECT_THROW(io::FrameSource::open(dir_ / "broken.mp4", {}), Error);
 }
