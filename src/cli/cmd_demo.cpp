@@ -20,11 +20,32 @@ namespace {
 namespace fs = std::filesystem;
 
 struct DemoArgs {
-  std::string out = "vggt-edge-demo", data = VGGT_EDGE_DEMO_DATA, weights, config;
+  std::string out = "vggt-edge-demo", data, weights, config;  // data empty: default_demo_data()
   int64_t select_k = 6, frames = 4;
   int target_size = 518;
   bool json = false, overwrite = false;
 };
+
+// The shipped sequence, wherever the program was put: next to the program (a bundle: DIR/vggt-edge
+// with DIR/data/demo/...), one folder up (build/vggt-edge in a checkout), the install's share/
+// folder, then the source tree it was built from. Named in the error when none holds it.
+fs::path default_demo_data() {
+  const fs::path rel = fs::path("data") / "demo" / "tum_fr3_office_sg17";
+  std::vector<fs::path> places;
+  std::error_code ec;
+  const fs::path exe = fs::read_symlink("/proc/self/exe", ec);
+  if (!ec) {
+    const fs::path dir = exe.parent_path();
+    places = {dir / rel, dir.parent_path() / rel, dir.parent_path() / "share" / "vggt-edge" / "demo" / rel.filename()};
+  }
+  places.push_back(VGGT_EDGE_DEMO_DATA);
+  std::string tried;
+  for (const auto& p : places) {
+    if (fs::exists(p / "rgb.txt", ec)) return p;
+    tried += "\n  " + p.string();
+  }
+  throw Error("the shipped demo sequence is not where it should be; looked in:" + tried + "\ngive --data FOLDER");
+}
 
 // Every file of the finished folder with its size: the user sees exactly what there is.
 void list_outputs(const fs::path& out) {
@@ -39,7 +60,7 @@ void list_outputs(const fs::path& out) {
 
 void run(const DemoArgs& a) {
   pipeline::DemoOptions o;
-  o.data = a.data;
+  o.data = a.data.empty() ? default_demo_data() : fs::path(a.data);
   o.out = a.out;
   o.weights = a.weights;
   o.config = a.config;
@@ -94,7 +115,9 @@ them against the ground-truth cameras; with weights (--weights, $VGGT_EDGE_WEIGH
 reconstructs from kcenter's frames and reports the ATE. An existing DIR is refused; with --overwrite it is replaced
 when it holds an earlier demo (demo.json), never otherwise.)");
   cmd->add_option("--out", a->out, "output folder DIR")->capture_default_str();
-  cmd->add_option("--data", a->data, "a TUM/ETH3D folder with groundtruth.txt instead of the shipped one")->capture_default_str();
+  cmd->add_option("--data", a->data,
+                  "a TUM/ETH3D folder with groundtruth.txt instead of the shipped one (data/demo/tum_fr3_office_sg17, "
+                  "found next to the program or in the source tree)");
   cmd->add_option("--weights", a->weights, "checkpoint (default: $VGGT_EDGE_WEIGHTS, then the cache path)");
   cmd->add_option("--config", a->config, "model config.json for non-1B weights");
   cmd->add_option("--select-frames", a->select_k, "frames each strategy picks")->check(CLI::PositiveNumber)->capture_default_str();
