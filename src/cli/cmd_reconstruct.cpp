@@ -2,12 +2,14 @@
 //  [--heads ...] [--conf-percentile P | --conf-threshold T] [--out DIR] [--overwrite] [--json]`:
 // frames in, a point cloud, cameras and depth out (pipeline/reconstruct.h does the work;
 // this file is the command line and the terminal output).
+#include <sys/ioctl.h>
 #include <unistd.h>
 
 #include <csignal>
 #include <cstdio>
 #include <iostream>
 #include <memory>
+#include <sstream>
 #include <nlohmann/json.hpp>
 
 #include "cli/commands.h"
@@ -49,8 +51,23 @@ It is written as DIR.partial-<pid> and renamed when complete; an existing DIR is
 
 std::string heads_default_note() { return "camera,depth,point (the default), track (adds tracks.csv)"; }
 
+// One line per finished stage, folded at spaces to the terminal's width (a long summary such
+// as the weights' residency reason would otherwise wrap into debris).
 void print_tty_stage(const std::string& stage, double seconds, const std::string& summary) {
-  std::fprintf(stderr, "\r\033[K%-10s %7.1f s  %s\n", stage.c_str(), seconds, summary.c_str());
+  winsize ws{};
+  const size_t columns = ::ioctl(fileno(stderr), TIOCGWINSZ, &ws) == 0 && ws.ws_col > 40 ? ws.ws_col : 80;
+  constexpr size_t kIndent = 22;  // "%-10s %7.1f s  "
+  std::string folded, line;
+  std::istringstream words(summary);
+  for (std::string w; words >> w;) {
+    if (!line.empty() && kIndent + line.size() + 1 + w.size() > columns) {
+      folded += line + "\n" + std::string(kIndent, ' ');
+      line.clear();
+    }
+    line += (line.empty() ? "" : " ") + w;
+  }
+  folded += line;
+  std::fprintf(stderr, "\r\033[K%-10s %7.1f s  %s\n", stage.c_str(), seconds, folded.c_str());
 }
 
 void run(const ReconstructArgs& a) {

@@ -176,7 +176,7 @@ ReconstructResult run_stages(const ReconstructOptions& o, const ReconstructCallb
     const auto ej = evaluate_against_ground_truth(*root, choice.frames, geometry, stage_dir, ex.files, warn);
     eval_summary = {{"frames_with_ground_truth", ej["frames_with_ground_truth"]}, {"ate_rmse", nullptr}};
     if (!ej["ate"].is_null()) eval_summary["ate_rmse"] = ej["ate"]["rmse"];
-    clock.end(ej["ate"].is_null() ? std::string("no ATE") : "ATE RMSE " + std::to_string(ej["ate"]["rmse"].get<double>()));
+    clock.end(ej["ate"].is_null() ? std::string("no ATE") : "ATE RMSE " + std::to_string(ej["ate"]["rmse"].get<double>()) + " (ground-truth units)");
   }
 
   io::write_file_atomic(stage_dir / "selection.json", choice.selection.dump(2) + "\n", false);
