@@ -37,7 +37,8 @@ set_tests_properties(AttentionTiles.OddRowsAndLongKeyBlocks PROPERTIES
   ENVIRONMENT "VGGT_EDGE_VALIDATE=1;VGGT_EDGE_ATTN_ROWS=3;VGGT_EDGE_ATTN_KEYS=8")
 
 vge_add_test(test_eval_io io/test_pose_conventions.cpp io/test_trajectory_io.cpp io/test_trajectory_association.cpp
-             io/test_dataset.cpp io/test_colmap.cpp io/test_ply.cpp io/test_depth_export.cpp io/test_output_rule.cpp)
+             io/test_dataset.cpp io/test_colmap.cpp io/test_colmap_binary.cpp io/test_ply.cpp io/test_depth_export.cpp
+             io/test_color_preview.cpp io/test_output_rule.cpp)
 find_package(ZLIB REQUIRED)  # test_depth_export checks the PNG chunk CRC with zlib's crc32
 target_link_libraries(test_eval_io PRIVATE vge_io ZLIB::ZLIB)
 vge_add_test(test_eval eval/test_umeyama.cpp eval/test_ate_vs_evo.cpp eval/test_rpe.cpp eval/test_pose_auc.cpp

@@ -13,10 +13,14 @@ add_library(vge_io STATIC
   dataset.cpp
   colmap_read.cpp
   colmap_write.cpp
+  colmap_binary.cpp
+  colmap_camera_models.cpp
   ply_write.cpp
   ply_read.cpp
   depth_export_png.cpp
   depth_export_pfm.cpp
+  png_text.cpp
+  color_preview.cpp
   # --- frame sources: folders, videos, lists (selection issue) ---
   frames.cpp
   # --- safetensors and checkpoints (model issue) ---

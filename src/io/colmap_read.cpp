@@ -1,4 +1,3 @@
-#include <map>
 #include <string>
 
 #include "io/atomic_file.h"
@@ -14,16 +13,6 @@ namespace {
 // The characters std::istream's >> skips (TextLines::fields splits on them).
 constexpr const char* kFieldSpace = " \t\n\v\f\r";
 
-// Parameter counts of COLMAP's camera models (colmap/sensor/models.h).
-int expected_params(const std::string& model) {
-  static const std::map<std::string, int> counts = {
-      {"SIMPLE_PINHOLE", 3}, {"PINHOLE", 4},        {"SIMPLE_RADIAL", 4},          {"RADIAL", 5},
-      {"OPENCV", 8},         {"OPENCV_FISHEYE", 8}, {"FULL_OPENCV", 12},           {"FOV", 5},
-      {"SIMPLE_RADIAL_FISHEYE", 4}, {"RADIAL_FISHEYE", 5}, {"THIN_PRISM_FISHEYE", 12}};
-  const auto it = counts.find(model);
-  return it == counts.end() ? -1 : it->second;
-}
-
 std::vector<ColmapCamera> read_cameras(const fs::path& file) {
   TextLines lines(file);
   std::vector<ColmapCamera> out;
@@ -36,7 +25,7 @@ std::vector<ColmapCamera> read_cameras(const fs::path& file) {
     c.width = int(lines.to_int(f[2], "width"));
     c.height = int(lines.to_int(f[3], "height"));
     for (size_t i = 4; i < f.size(); ++i) c.params.push_back(lines.to_double(f[i], "camera parameter"));
-    const int want = expected_params(c.model);
+    const int want = colmap_camera_model_params(c.model);
     if (want >= 0 && int(c.params.size()) != want)
       lines.fail("camera model " + c.model + " takes " + std::to_string(want) + " parameters, got " +
                  std::to_string(c.params.size()));
@@ -110,13 +99,20 @@ std::vector<ColmapPoint3D> read_points(const fs::path& file) {
 
 }  // namespace
 
-ColmapModel read_colmap_model(const fs::path& folder) {
+ColmapModel read_colmap_model_text(const fs::path& folder) {
   if (!fs::is_directory(folder)) throw IoError(folder.string() + ": not a COLMAP model folder");
   ColmapModel m;
   m.cameras = read_cameras(folder / "cameras.txt");
   m.images = read_images(folder / "images.txt", m.cameras);
   if (fs::exists(folder / "points3D.txt")) m.points = read_points(folder / "points3D.txt");
   return m;
+}
+
+ColmapModel read_colmap_model(const fs::path& folder) {
+  std::error_code ec;
+  if (fs::exists(folder / "cameras.bin", ec) && fs::exists(folder / "images.bin", ec))
+    return read_colmap_model_binary(folder);
+  return read_colmap_model_text(folder);
 }
 
 }  // namespace vge::io

@@ -71,7 +71,9 @@ std::string points_text(const ColmapModel& m) {
 
 }  // namespace
 
-void write_colmap_model(const fs::path& folder, const ColmapModel& model, bool overwrite) {
+void write_colmap_model(const fs::path& folder, const ColmapModel& model, bool overwrite, ColmapFormat format) {
+  if (format != ColmapFormat::Text) write_colmap_model_binary(folder, model, overwrite);
+  if (format == ColmapFormat::Binary) return;
   std::error_code ec;
   fs::create_directories(folder, ec);
   if (ec) throw IoError(folder.string() + ": cannot create folder: " + ec.message());
@@ -80,14 +82,45 @@ void write_colmap_model(const fs::path& folder, const ColmapModel& model, bool o
   write_file_atomic(folder / "points3D.txt", points_text(model), overwrite);
 }
 
-ColmapModel make_colmap_model(const std::vector<ColmapExportFrame>& frames, const PointCloud& cloud) {
+namespace {
+
+// One PINHOLE camera per distinct image size, the mean of its frames' intrinsics;
+// camera_of[i] receives frame i's camera id.
+std::vector<ColmapCamera> shared_cameras(const std::vector<ColmapExportFrame>& frames, std::vector<uint32_t>& camera_of) {
+  std::vector<ColmapCamera> cams;
+  std::vector<int> members;
+  for (const auto& f : frames) {
+    size_t c = 0;
+    while (c < cams.size() && (cams[c].width != f.width || cams[c].height != f.height)) ++c;
+    if (c == cams.size()) {
+      cams.push_back({uint32_t(c + 1), "PINHOLE", f.width, f.height, {0, 0, 0, 0}});
+      members.push_back(0);
+    }
+    const double p[4] = {f.intrinsics.fx, f.intrinsics.fy, f.intrinsics.cx, f.intrinsics.cy};
+    for (int k = 0; k < 4; ++k) cams[c].params[size_t(k)] += p[k];
+    ++members[c];
+    camera_of.push_back(cams[c].id);
+  }
+  for (size_t c = 0; c < cams.size(); ++c)
+    for (double& v : cams[c].params) v /= members[c];
+  return cams;
+}
+
+}  // namespace
+
+ColmapModel make_colmap_model(const std::vector<ColmapExportFrame>& frames, const PointCloud& cloud, bool shared_camera) {
   ColmapModel m;
+  std::vector<uint32_t> camera_of;
+  if (shared_camera) m.cameras = shared_cameras(frames, camera_of);
   for (size_t i = 0; i < frames.size(); ++i) {
     const auto& f = frames[i];
     const auto id = uint32_t(i + 1);
-    m.cameras.push_back({id, "PINHOLE", f.width, f.height,
-                         {f.intrinsics.fx, f.intrinsics.fy, f.intrinsics.cx, f.intrinsics.cy}});
-    m.images.push_back({id, to_world_to_camera(f.pose), id, f.name, {}});
+    if (!shared_camera) {
+      m.cameras.push_back({id, "PINHOLE", f.width, f.height,
+                           {f.intrinsics.fx, f.intrinsics.fy, f.intrinsics.cx, f.intrinsics.cy}});
+      camera_of.push_back(id);
+    }
+    m.images.push_back({id, to_world_to_camera(f.pose), camera_of[i], f.name, {}});
   }
   for (size_t i = 0; i < cloud.size(); ++i) {
     ColmapPoint3D p;
