@@ -119,10 +119,17 @@ set_tests_properties(ProfileCli.tiny_fixture_prints_roof_table_and_trace PROPERT
                      FAIL_REGULAR_EXPRESSION "vulkan validation")
 # --- main job issue tests ---: reconstruct and demo (pipeline library in process, and the program)
 vge_add_test(test_reconstruct cli/test_reconstruct_units.cpp cli/test_reconstruct_pipeline.cpp
-             cli/test_reconstruct_bad_input.cpp cli/test_reconstruct_cli.cpp)
+             cli/test_reconstruct_bad_input.cpp cli/test_reconstruct_cli.cpp cli/test_reconstruct_depth.cpp)
 target_link_libraries(test_reconstruct PRIVATE vge_pipeline ZLIB::ZLIB)
 add_dependencies(test_reconstruct vggt-edge)
 target_compile_definitions(test_reconstruct PRIVATE VGE_CLI="$<TARGET_FILE:vggt-edge>"
+                           VGE_DEMO_DATA="${PROJECT_SOURCE_DIR}/data/demo/tum_fr3_office_sg17")
+# COLMAP export: observations on a scene of known geometry (host only), and COLMAP's own
+# model_analyzer and bundle_adjuster on it and on a reconstruction (skipped without colmap).
+vge_add_test(test_colmap_export cli/test_colmap_export.cpp cli/test_colmap_tool.cpp)
+target_link_libraries(test_colmap_export PRIVATE vge_pipeline)
+add_dependencies(test_colmap_export vggt-edge)
+target_compile_definitions(test_colmap_export PRIVATE VGE_CLI="$<TARGET_FILE:vggt-edge>"
                            VGE_DEMO_DATA="${PROJECT_SOURCE_DIR}/data/demo/tum_fr3_office_sg17")
 # Nothing lost, nothing crashes: every command's output rule, exit codes, and signals sent
 # to real child processes.

@@ -22,13 +22,14 @@ namespace {
 struct ReconstructArgs {
   std::string input, weights, config, out = "reconstruction", select = "kcenter", mode = "crop";
   std::string heads = "camera,depth,point", points_from = "depth", residency = "auto";
-  std::string embedding = "dino", pooling = "cls", metric = "path";
+  std::string embedding = "dino", pooling = "cls", metric = "path", colmap_format = "text";
   int embed_res = 224;
   int64_t frames = 8, stride = 1, track_points = 256, view_max_points = int64_t(view::kDefaultMaxPoints);
   uint64_t seed = 0;
   int target_size = 518;
   double conf_percentile = 50, conf_threshold = -1;
   bool overwrite = false, json = false, quiet = false, strict = false, frames_given = false, view = false;
+  bool colmap_shared = false;
 };
 
 constexpr const char* kFooter = R"(
@@ -40,11 +41,16 @@ Unreadable frames are skipped with a warning (--strict: an error).
 Weights: --weights, else $VGGT_EDGE_WEIGHTS, else $XDG_CACHE_HOME/vggt-edge/model.safetensors
 (~/.cache/vggt-edge/model.safetensors). Without any, the error says how to get them.
 
-DIR receives: points.ply, colmap/{cameras,images,points3D}.txt, trajectory.tum, depth/<frame>.png
-(16-bit mm) and .pfm (float m), selection.json, report.json; with --heads ...,track also tracks.csv; with ground truth also eval.json,
-trajectory_plot.png and groundtruth.tum; with --view also view.html (the page of `vggt-edge view DIR`).
-It is written as DIR.partial-<pid> and renamed when complete; an existing DIR is refused unless
---overwrite (and replaced only if it is a vggt-edge output).)";
+DIR receives: points.ply, colmap/{cameras,images,points3D}.txt (or .bin: --colmap-format) with 2D
+observations for bundle adjustment (`colmap bundle_adjuster --input_path DIR/colmap --output_path OUT`),
+trajectory.tum, depth/<frame>_depth_up_to_scale.{pfm,png}, _confidence.pfm, colour previews
+_depth_preview.png and _confidence_preview.png and a .json sidecar per frame, selection.json,
+report.json; with --heads ...,track also tracks.csv (and colmap/'s observations come from it); with
+ground truth also eval.json, trajectory_plot.png, groundtruth.tum and metric depth
+(<frame>_depth_metric.pfm, _depth_metric_mm.png: depth times the Sim(3) scale); with --view also
+view.html (the page of `vggt-edge view DIR`). It is written as DIR.partial-<pid> and renamed when
+complete; an existing DIR is refused unless --overwrite (and replaced only if it is a vggt-edge
+output).)";
 
 std::string heads_default_note() { return "camera,depth,point (the default), track (adds tracks.csv)"; }
 
@@ -79,6 +85,7 @@ void run(const ReconstructArgs& a) {
   o.cloud.percentile = a.conf_percentile;
   o.cloud.threshold = a.conf_threshold;
   o.residency = a.residency;
+  o.colmap = {io::parse_colmap_format(a.colmap_format), a.colmap_shared};
   o.track_points = a.track_points;
   o.overwrite = a.overwrite;
   if (a.view) {
@@ -177,6 +184,11 @@ void add_reconstruct_command(CLI::App& app) {
   cmd->add_option("--conf-threshold", a->conf_threshold, "keep points with confidence >= this instead (>= 1: expp1)")
       ->check(CLI::NonNegativeNumber)
       ->excludes(pct);
+  cmd->add_option("--colmap-format", a->colmap_format, "colmap/ as text (.txt) | binary (.bin) | both")
+      ->check(CLI::IsMember({"text", "binary", "both"}))
+      ->capture_default_str();
+  cmd->add_flag("--colmap-shared-camera", a->colmap_shared,
+                "colmap/: one camera per image size (all frames share one when they share a size)");
   cmd->add_option("--weights-residency", a->residency, "auto | stream (one module at a time) | resident")
       ->check(CLI::IsMember({"auto", "stream", "resident"}))
       ->capture_default_str();

@@ -6,6 +6,9 @@ add_library(vge_pipeline STATIC
   frame_geometry.cpp
   point_cloud_builder.cpp
   scene_exports.cpp
+  colmap_tracks.cpp
+  colmap_export.cpp
+  depth_exports.cpp
   ground_truth_eval.cpp
   vggt_run.cpp
   first_run_shaders.cpp

@@ -1,4 +1,5 @@
-// build_point_cloud: one point per image pixel of every frame, then the confidence filter.
+// The per-frame world point maps, and build_point_cloud: one point per image pixel of every
+// frame, then the confidence filter.
 #include <algorithm>
 #include <cmath>
 
@@ -17,37 +18,54 @@ const char* point_source_name(PointSource s) {
   return s == PointSource::DepthUnprojection ? "depth" : "points";
 }
 
-io::PointCloud build_point_cloud(const model::VggtOutputs& out, const io::ImageBatch& batch,
-                                 const std::vector<FrameGeometry>& frames, const CloudOptions& o, CloudStats* stats) {
-  const int64_t S = out.S, H = out.H, W = out.W, HW = H * W;
-  const bool from_depth = o.source == PointSource::DepthUnprojection;
-  const auto& conf = from_depth ? out.depth_conf : out.world_points_conf;
-  if (from_depth && (out.depth.size() != size_t(S * HW) || conf.size() != size_t(S * HW)))
-    throw Error("points from depth need the depth and camera heads (--heads camera,depth,...)");
-  if (!from_depth && (out.world_points.size() != size_t(S * HW * 3) || conf.size() != size_t(S * HW)))
-    throw Error("points from the point head need --heads ...,point");
-  if (batch.H != H || batch.W != W || batch.S != S) throw Error("internal: model output and input sizes differ");
+bool PointMaps::usable(int64_t s, int64_t y, int64_t x, double min_confidence) const {
+  const float* p = point(s, y, x);
+  const float c = confidence(s, y, x);
+  return std::isfinite(p[0]) && std::isfinite(p[1]) && std::isfinite(p[2]) && std::isfinite(c) && c >= min_confidence;
+}
 
-  io::PointCloud cloud;
+PointMaps world_point_maps(const model::VggtOutputs& out, const std::vector<FrameGeometry>& frames, PointSource source) {
+  const int64_t S = out.S, HW = out.H * out.W;
+  const bool from_depth = source == PointSource::DepthUnprojection;
+  PointMaps m{S, out.H, out.W, {}, from_depth ? out.depth_conf : out.world_points_conf};
+  if (from_depth && (out.depth.size() != size_t(S * HW) || m.conf.size() != size_t(S * HW)))
+    throw Error("points from depth need the depth and camera heads (--heads camera,depth,...)");
+  if (!from_depth && (out.world_points.size() != size_t(S * HW * 3) || m.conf.size() != size_t(S * HW)))
+    throw Error("points from the point head need --heads ...,point");
+  if (!from_depth) {
+    m.xyz = out.world_points;
+    return m;
+  }
+  m.xyz.resize(size_t(S * HW * 3));
   for (int64_t s = 0; s < S; ++s) {
-    std::vector<double> unprojected;
-    if (from_depth) unprojected = model::unproject_depth(out.depth.data() + s * HW, H, W, frames[size_t(s)].model_camera);
-    const PixelRect rect = content_rect(frames[size_t(s)].transform, H, W);
-    const float* img = batch.images.data() + size_t(s) * 3 * HW;
+    const auto world = model::unproject_depth(out.depth.data() + s * HW, out.H, out.W, frames[size_t(s)].model_camera);
+    std::transform(world.begin(), world.end(), m.xyz.begin() + s * HW * 3, [](double v) { return float(v); });
+  }
+  return m;
+}
+
+std::array<uint8_t, 3> pixel_rgb(const io::ImageBatch& batch, int64_t s, int64_t y, int64_t x) {
+  const int64_t HW = int64_t(batch.H) * batch.W, p = y * batch.W + x;
+  const float* img = batch.images.data() + size_t(s) * 3 * HW;
+  std::array<uint8_t, 3> rgb;
+  for (int k = 0; k < 3; ++k)
+    rgb[size_t(k)] = uint8_t(std::lround(std::clamp(img[size_t(k) * HW + p], 0.0f, 1.0f) * 255.0f));
+  return rgb;
+}
+
+io::PointCloud build_point_cloud(const PointMaps& maps, const io::ImageBatch& batch,
+                                 const std::vector<FrameGeometry>& frames, const CloudOptions& o, CloudStats* stats) {
+  if (batch.H != maps.H || batch.W != maps.W || batch.S != maps.S) throw Error("internal: model output and input sizes differ");
+  io::PointCloud cloud;
+  for (int64_t s = 0; s < maps.S; ++s) {
+    const PixelRect rect = content_rect(frames[size_t(s)].transform, maps.H, maps.W);
     for (int64_t y = rect.y0; y < rect.y1; ++y)
       for (int64_t x = rect.x0; x < rect.x1; ++x) {
-        const int64_t p = y * W + x;
-        Eigen::Vector3f xyz;
-        for (int k = 0; k < 3; ++k)
-          xyz[k] = from_depth ? float(unprojected[size_t(p * 3 + k)]) : out.world_points[size_t((s * HW + p) * 3 + k)];
-        const float c = conf[size_t(s * HW + p)];
-        if (!xyz.allFinite() || !std::isfinite(c)) continue;
-        std::array<uint8_t, 3> rgb;
-        for (int k = 0; k < 3; ++k)
-          rgb[size_t(k)] = uint8_t(std::lround(std::clamp(img[size_t(k) * HW + p], 0.0f, 1.0f) * 255.0f));
-        cloud.xyz.push_back(xyz);
-        cloud.rgb.push_back(rgb);
-        cloud.confidence.push_back(c);
+        if (!maps.usable(s, y, x, -INFINITY)) continue;
+        const float* p = maps.point(s, y, x);
+        cloud.xyz.emplace_back(p[0], p[1], p[2]);
+        cloud.rgb.push_back(pixel_rgb(batch, s, y, x));
+        cloud.confidence.push_back(maps.confidence(s, y, x));
       }
   }
   CloudStats st;

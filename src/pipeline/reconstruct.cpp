@@ -5,12 +5,14 @@
 #include <chrono>
 #include <map>
 #include <memory>
+#include <optional>
 
 #include "io/atomic_file.h"
 #include "io/output_rule.h"
 #include "io/staged_output_dir.h"
 #include "model/residency.h"
 #include "model/residency_json.h"
+#include "pipeline/depth_exports.h"
 #include "pipeline/first_run_shaders.h"
 #include "pipeline/ground_truth_eval.h"
 #include "pipeline/vggt_run.h"
@@ -167,17 +169,25 @@ ReconstructResult run_stages(const ReconstructOptions& o, const ReconstructCallb
 
   clock.begin("export");
   const auto geometry = frame_geometry(out, batch, choice.frames);
-  ExportSummary ex = write_scene(stage_dir, out, batch, geometry, o.cloud);
+  ExportSummary ex = write_scene(stage_dir, out, batch, geometry, o.cloud, o.colmap, warn);
   clock.end(std::to_string(ex.cloud.kept) + " points of " + std::to_string(ex.cloud.candidates));
 
   nlohmann::json eval_summary;
+  std::optional<double> metres_per_unit;  // the Sim(3) scale to ground truth: metric depth
   if (const auto root = ground_truth_root(o.input)) {
     clock.begin("eval");
     const auto ej = evaluate_against_ground_truth(*root, choice.frames, geometry, stage_dir, ex.files, warn);
     eval_summary = {{"frames_with_ground_truth", ej["frames_with_ground_truth"]}, {"ate_rmse", nullptr}};
     if (!ej["ate"].is_null()) eval_summary["ate_rmse"] = ej["ate"]["rmse"];
+    if (ej.contains("alignment")) metres_per_unit = ej["alignment"]["scale"].get<double>();
     clock.end(ej["ate"].is_null() ? std::string("no ATE") : "ATE RMSE " + std::to_string(ej["ate"]["rmse"].get<double>()));
   }
+
+  clock.begin("depth");
+  const DepthExportSummary depth = write_depth_exports(stage_dir, out, geometry, metres_per_unit);
+  ex.files.insert(ex.files.end(), depth.files.begin(), depth.files.end());
+  for (size_t i = 0; i < depth.frames.size(); ++i) ex.frames[i]["depth"] = depth.frames[i];
+  clock.end(metres_per_unit ? "metric (Sim(3) scale " + std::to_string(*metres_per_unit) + ")" : "up to scale");
 
   io::write_file_atomic(stage_dir / "selection.json", choice.selection.dump(2) + "\n", false);
   ex.files.push_back("selection.json");
@@ -221,6 +231,7 @@ ReconstructResult run_stages(const ReconstructOptions& o, const ReconstructCallb
                   {"candidates", ex.cloud.candidates},
                   {"kept", ex.cloud.kept},
                   {"colmap_points", ex.colmap_points}}},
+      {"colmap", ex.colmap},
       {"frames", ex.frames},
       {"timings_s", timings},
       {"memory", {{"peak_device_bytes", mem.peak_in_use}, {"peak_device_reserved_bytes", mem.peak_reserved},

@@ -4,9 +4,10 @@
 //   2. select     read + embed every frame, choose K (frame_choice.h)
 //   3. preprocess the chosen images as the official load_and_preprocess_images
 //   4. inference  VGGT on the Vulkan device
-//   5. export     points.ply, colmap/, trajectory.tum, depth/ (scene_exports.h)
+//   5. export     points.ply, colmap/, trajectory.tum (scene_exports.h)
 //   6. eval       when INPUT has ground truth (ground_truth_eval.h)
-//   7. view       with options.view: view.html from the folder's own files (view/view_page.h)
+//   7. depth      depth/: maps and previews, metric when 6 gave a Sim(3) scale (depth_exports.h)
+//   8. view       with options.view: view.html from the folder's own files (view/view_page.h)
 // then selection.json and report.json, and the folder is renamed into place
 // (staged_output_dir.h): a failure at any step leaves no output folder behind.
 #include <filesystem>
@@ -37,6 +38,7 @@ struct ReconstructOptions {
   int target_size = 518;              // model input width (crop) / longest side (pad); multiple of 14
   model::HeadSet heads = {true, true, true, false};
   CloudOptions cloud;
+  ColmapOptions colmap;               // --colmap-format, --colmap-shared-camera
   std::string residency = "auto";     // weights: auto | stream | resident
   int64_t track_points = 256;         // track head: queries on a grid over frame 0's image
   std::optional<view::ViewOptions> view;  // also write view.html (its overwrite is not used)

@@ -68,7 +68,10 @@ TEST(ReconstructPipeline, TinyModelWritesEveryExportAndTheyParseBack) {
   const io::ColmapModel m = io::read_colmap_model(out / "colmap");
   ASSERT_EQ(m.images.size(), 3u);
   ASSERT_EQ(m.cameras.size(), 3u);
-  EXPECT_GT(m.points.size(), 0u);
+  // Random weights: the frames disagree, so few or no observations pass (tests/cli/test_colmap_export.cpp
+  // checks them on a scene of known geometry); the report counts what was written.
+  EXPECT_EQ(m.points.size(), rep["colmap"]["points"].get<size_t>());
+  EXPECT_EQ(rep["colmap"]["observations_from"], "point maps");
   const io::Trajectory t = io::read_tum_trajectory(out / "trajectory.tum");
   ASSERT_EQ(t.size(), 3u);
   for (size_t i = 0; i < 3; ++i) {
@@ -87,10 +90,11 @@ TEST(ReconstructPipeline, TinyModelWritesEveryExportAndTheyParseBack) {
     EXPECT_LT((from_colmap.rotation() - t.poses[i].rotation()).norm(), 1e-6);
   }
 
-  // Depth: PNG (mm) and PFM (m) of each frame at the model resolution, the same values.
+  // Depth: PNG (1000 per unit) and PFM of each frame at the model resolution, the same values.
   for (const auto& fj : rep["frames"]) {
-    const cv::Mat pfm = io::read_depth_pfm(out / fj["depth"]["pfm"].get<std::string>());
-    const cv::Mat png = io::read_depth_png(out / fj["depth"]["png"].get<std::string>());
+    const auto& up = fj["depth"]["up_to_scale"];
+    const cv::Mat pfm = io::read_depth_pfm(out / up["pfm"].get<std::string>());
+    const cv::Mat png = io::read_depth_png(out / up["png"].get<std::string>());
     ASSERT_EQ(pfm.cols, 56);
     ASSERT_EQ(pfm.rows, 42);
     ASSERT_EQ(png.size(), pfm.size());
@@ -103,7 +107,7 @@ TEST(ReconstructPipeline, TinyModelWritesEveryExportAndTheyParseBack) {
           EXPECT_NEAR(p, d, 0.0005 + 1e-6) << x << "," << y;
         }
       }
-    EXPECT_EQ(valid, fj["depth"]["png_valid_pixels"].get<size_t>());
+    EXPECT_EQ(valid, up["png_valid_pixels"].get<size_t>());
   }
 
   const auto sel = read_json(out / "selection.json");
@@ -153,7 +157,7 @@ TEST(ReconstructPipeline, TwoRunsGiveIdenticalOutputs) {
   a.erase("report.json");
   b.erase("report.json");
   ASSERT_EQ(a.size(), b.size());
-  EXPECT_GE(a.size(), 11u);  // points, 3 colmap, trajectory, 3 x 2 depth, selection
+  EXPECT_GE(a.size(), 24u);  // points, 3 colmap, trajectory, 3 x 6 depth, selection
   for (const auto& [name, bytes] : a) EXPECT_TRUE(bytes == b[name]) << name << " differs between two runs";
 }
 
@@ -196,7 +200,7 @@ TEST(ReconstructPipeline, GrayscaleSixteenBitAlphaAndMixedShapesWork) {
                          "56x56 as the official preprocessing does");
   // 120x160 -> 56x70, centre-cropped to 56x56; 160x120 -> 56x42 with 7 white rows above and below.
   EXPECT_EQ(r.report["points"]["candidates"].get<size_t>(), 2u * 56 * 42 + 56u * 56);
-  const cv::Mat d = io::read_depth_pfm(tmp / "out" / "depth" / "b_16bit.pfm");
+  const cv::Mat d = io::read_depth_pfm(tmp / "out" / "depth" / "b_16bit_depth_up_to_scale.pfm");
   EXPECT_TRUE(std::isnan(d.at<float>(55, 28)));
   EXPECT_FALSE(std::isnan(d.at<float>(7, 28)));
 }
@@ -221,7 +225,7 @@ TEST(ReconstructPipeline, PadModeLeavesOutThePadding) {
   EXPECT_EQ(m.cameras[2].width, 120);
   EXPECT_EQ(m.cameras[2].height, 160);
   // The padded PFM marks the padding as no depth.
-  const cv::Mat d = io::read_depth_pfm(tmp / "out" / "depth" / "a_gray.pfm");
+  const cv::Mat d = io::read_depth_pfm(tmp / "out" / "depth" / "a_gray_depth_up_to_scale.pfm");
   EXPECT_TRUE(std::isnan(d.at<float>(0, 28)));   // the white band above the landscape image
   EXPECT_FALSE(std::isnan(d.at<float>(28, 28)));
 }
@@ -249,14 +253,21 @@ TEST(ReconstructPipeline, MoreFramesThanTheInputUsesAll) {
   auto o = tiny_options(kFrames, tmp / "a", 10);
   auto r = pipeline::reconstruct(o, cb, &context());
   EXPECT_EQ(r.report["selection"]["k"], 4);
-  ASSERT_EQ(warnings.size(), 1u);
-  EXPECT_EQ(warnings[0], "--frames 10 is more than the 4 frames read: using all 4");
+  // The random weights also give one of these frames an infinite focal length (a warning of its own).
+  const auto about_frames = [&] {
+    std::vector<std::string> w;
+    for (const auto& s : warnings)
+      if (s.find("focal length") == std::string::npos) w.push_back(s);
+    return w;
+  };
+  ASSERT_EQ(about_frames().size(), 1u);
+  EXPECT_EQ(about_frames()[0], "--frames 10 is more than the 4 frames read: using all 4");
   warnings.clear();
   o.out = tmp / "b";
   o.frames.frames_given = false;
   r = pipeline::reconstruct(o, cb, &context());
   EXPECT_EQ(r.report["selection"]["k"], 4);
-  EXPECT_TRUE(warnings.empty());
+  EXPECT_TRUE(about_frames().empty());
 }
 
 // A video: the chosen frames are saved losslessly in DIR/images/, named by frame number,
