@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # libFuzzer run of the file parsers (tests/fuzz/fuzz_<target>.cpp: safetensors, quantised-file
-# metadata, config.json, TUM trajectories, SLAM dataset folders, COLMAP models, PLY, embeddings
+# metadata, config.json, TUM trajectories, SLAM dataset folders, COLMAP models (text, binary), PLY, embeddings
 # files, frame lists). Configures build-fuzz/ with clang (-DVGGT_EDGE_FUZZ=ON: ASan + UBSan +
 # coverage on every library), builds only the fuzz targets, runs each for SECONDS from its seed
 # corpus (tests/data/fuzz/<target>/, copied: the committed corpus is never modified), prints the
@@ -17,7 +17,7 @@ set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 build="${VGGT_EDGE_FUZZ_BUILD_DIR:-$root/build-fuzz}"
 jobs="${VGGT_EDGE_JOBS:-$(nproc)}"
-all_targets=(safetensors quantized_file config_json tum_trajectory slam_dataset colmap ply embeddings frame_list)
+all_targets=(safetensors quantized_file config_json tum_trajectory slam_dataset colmap colmap_binary ply embeddings frame_list)
 log() { printf '[fuzz] %s\n' "$*" >&2; }
 pick() { for c in "$@"; do command -v "$c" >/dev/null && { echo "$c"; return; }; done; }
 

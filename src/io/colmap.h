@@ -71,7 +71,6 @@ ColmapModel read_colmap_model_binary(const std::filesystem::path& folder);
 // Creates the folder if needed; each file written atomically.
 void write_colmap_model(const std::filesystem::path& folder, const ColmapModel& model, bool overwrite = false,
                         ColmapFormat format = ColmapFormat::Text);
-void write_colmap_model_binary(const std::filesystem::path& folder, const ColmapModel& model, bool overwrite = false);
 
 // One reconstructed frame for export: a PINHOLE camera of its own (VGGT predicts
 // intrinsics per frame) and its camera-to-world pose.

@@ -17,9 +17,9 @@
 #include <type_traits>
 
 #include "io/atomic_file.h"
-#include "io/colmap.h"
+#include "io/colmap_binary.h"
 
-namespace vge::io {
+namespace vge::io::colmap_binary {
 
 static_assert(std::endian::native == std::endian::little, "COLMAP's binary models are little-endian");
 
@@ -90,7 +90,9 @@ class ByteReader {
   size_t pos_ = 0;
 };
 
-std::string cameras_bin(const ColmapModel& m) {
+}  // namespace
+
+std::string cameras_bytes(const ColmapModel& m) {
   ByteWriter w;
   w.put<uint64_t>(m.cameras.size());
   for (const auto& c : m.cameras) {
@@ -109,7 +111,7 @@ std::string cameras_bin(const ColmapModel& m) {
   return w.bytes();
 }
 
-std::string images_bin(const ColmapModel& m) {
+std::string images_bytes(const ColmapModel& m) {
   ByteWriter w;
   w.put<uint64_t>(m.images.size());
   for (const auto& im : m.images) {
@@ -128,7 +130,7 @@ std::string images_bin(const ColmapModel& m) {
   return w.bytes();
 }
 
-std::string points_bin(const ColmapModel& m) {
+std::string points_bytes(const ColmapModel& m) {
   ByteWriter w;
   w.put<uint64_t>(m.points.size());
   for (const auto& p : m.points) {
@@ -225,24 +227,4 @@ std::vector<ColmapPoint3D> read_points(const fs::path& file) {
   return out;
 }
 
-}  // namespace
-
-void write_colmap_model_binary(const fs::path& folder, const ColmapModel& model, bool overwrite) {
-  std::error_code ec;
-  fs::create_directories(folder, ec);
-  if (ec) throw IoError(folder.string() + ": cannot create folder: " + ec.message());
-  write_file_atomic(folder / "cameras.bin", cameras_bin(model), overwrite);
-  write_file_atomic(folder / "images.bin", images_bin(model), overwrite);
-  write_file_atomic(folder / "points3D.bin", points_bin(model), overwrite);
-}
-
-ColmapModel read_colmap_model_binary(const fs::path& folder) {
-  if (!fs::is_directory(folder)) throw IoError(folder.string() + ": not a COLMAP model folder");
-  ColmapModel m;
-  m.cameras = read_cameras(folder / "cameras.bin");
-  m.images = read_images(folder / "images.bin", m.cameras);
-  if (fs::exists(folder / "points3D.bin")) m.points = read_points(folder / "points3D.bin");
-  return m;
-}
-
-}  // namespace vge::io
+}  // namespace vge::io::colmap_binary

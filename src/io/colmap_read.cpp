@@ -2,6 +2,7 @@
 
 #include "io/atomic_file.h"
 #include "io/colmap.h"
+#include "io/colmap_binary.h"
 #include "io/dataset_text_lines.h"
 
 namespace vge::io {
@@ -99,20 +100,29 @@ std::vector<ColmapPoint3D> read_points(const fs::path& file) {
 
 }  // namespace
 
-ColmapModel read_colmap_model_text(const fs::path& folder) {
+namespace {
+
+ColmapModel read_model_files(const fs::path& folder, bool binary) {
   if (!fs::is_directory(folder)) throw IoError(folder.string() + ": not a COLMAP model folder");
+  const std::string ext = binary ? ".bin" : ".txt";
   ColmapModel m;
-  m.cameras = read_cameras(folder / "cameras.txt");
-  m.images = read_images(folder / "images.txt", m.cameras);
-  if (fs::exists(folder / "points3D.txt")) m.points = read_points(folder / "points3D.txt");
+  m.cameras = binary ? colmap_binary::read_cameras(folder / "cameras.bin") : read_cameras(folder / "cameras.txt");
+  m.images = binary ? colmap_binary::read_images(folder / "images.bin", m.cameras)
+                    : read_images(folder / "images.txt", m.cameras);
+  const fs::path points = folder / ("points3D" + ext);
+  if (fs::exists(points)) m.points = binary ? colmap_binary::read_points(points) : read_points(points);
   return m;
 }
 
+}  // namespace
+
+ColmapModel read_colmap_model_text(const fs::path& folder) { return read_model_files(folder, false); }
+ColmapModel read_colmap_model_binary(const fs::path& folder) { return read_model_files(folder, true); }
+
 ColmapModel read_colmap_model(const fs::path& folder) {
   std::error_code ec;
-  if (fs::exists(folder / "cameras.bin", ec) && fs::exists(folder / "images.bin", ec))
-    return read_colmap_model_binary(folder);
-  return read_colmap_model_text(folder);
+  const bool binary = fs::exists(folder / "cameras.bin", ec) && fs::exists(folder / "images.bin", ec);
+  return read_model_files(folder, binary);
 }
 
 }  // namespace vge::io

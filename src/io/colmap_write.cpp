@@ -5,6 +5,7 @@
 
 #include "io/atomic_file.h"
 #include "io/colmap.h"
+#include "io/colmap_binary.h"
 
 namespace vge::io {
 
@@ -72,14 +73,19 @@ std::string points_text(const ColmapModel& m) {
 }  // namespace
 
 void write_colmap_model(const fs::path& folder, const ColmapModel& model, bool overwrite, ColmapFormat format) {
-  if (format != ColmapFormat::Text) write_colmap_model_binary(folder, model, overwrite);
-  if (format == ColmapFormat::Binary) return;
   std::error_code ec;
   fs::create_directories(folder, ec);
   if (ec) throw IoError(folder.string() + ": cannot create folder: " + ec.message());
-  write_file_atomic(folder / "cameras.txt", cameras_text(model), overwrite);
-  write_file_atomic(folder / "images.txt", images_text(model), overwrite);
-  write_file_atomic(folder / "points3D.txt", points_text(model), overwrite);
+  if (format != ColmapFormat::Binary) {
+    write_file_atomic(folder / "cameras.txt", cameras_text(model), overwrite);
+    write_file_atomic(folder / "images.txt", images_text(model), overwrite);
+    write_file_atomic(folder / "points3D.txt", points_text(model), overwrite);
+  }
+  if (format != ColmapFormat::Text) {
+    write_file_atomic(folder / "cameras.bin", colmap_binary::cameras_bytes(model), overwrite);
+    write_file_atomic(folder / "images.bin", colmap_binary::images_bytes(model), overwrite);
+    write_file_atomic(folder / "points3D.bin", colmap_binary::points_bytes(model), overwrite);
+  }
 }
 
 namespace {

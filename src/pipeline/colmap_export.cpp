@@ -10,13 +10,12 @@ namespace fs = std::filesystem;
 
 namespace {
 
-// PINHOLE projection in the camera's pixels (fx fy cx cy), nullopt behind the camera.
-std::optional<Eigen::Vector2d> project(const io::ColmapCamera& cam, const io::WorldToCamera& pose,
+// Pinhole projection in a frame's original pixels, nullopt behind the camera.
+std::optional<Eigen::Vector2d> project(const io::PinholeIntrinsics& k, const io::WorldToCamera& pose,
                                        const Eigen::Vector3d& X) {
   const Eigen::Vector3d c = pose.T * X;
   if (!(c.z() > 0)) return std::nullopt;
-  const auto& p = cam.params;
-  return Eigen::Vector2d(p[0] * c.x() / c.z() + p[2], p[1] * c.y() / c.z() + p[3]);
+  return Eigen::Vector2d(k.fx * c.x() / c.z() + k.cx, k.fy * c.y() / c.z() + k.cy);
 }
 
 void warn_on_bad_focal_lengths(const std::vector<FrameGeometry>& frames, const io::WarningSink& warn) {
@@ -38,25 +37,27 @@ double max_reprojection_error_px(const FrameGeometry& frame, double max_error_mo
 
 size_t add_tracks_to_model(io::ColmapModel& model, const std::vector<SceneTrack>& tracks,
                            const std::vector<FrameGeometry>& frames, double max_error_model_px) {
-  std::map<uint32_t, const io::ColmapCamera*> camera_by_id;
-  for (const auto& c : model.cameras) camera_by_id[c.id] = &c;
+  std::map<uint32_t, io::PinholeIntrinsics> written;  // camera id -> its PINHOLE fx fy cx cy
+  for (const auto& c : model.cameras) written[c.id] = {c.params[0], c.params[1], c.params[2], c.params[3]};
   size_t dropped = 0;
   uint64_t next_id = model.points.empty() ? 1 : model.points.back().id + 1;
   for (const auto& t : tracks) {
     struct Kept {
       size_t image;
       Eigen::Vector2d xy;
-      double error;
+      double error;  // with the camera written (COLMAP's ERROR)
     };
     std::vector<Kept> kept;
     for (const auto& v : t.views) {
       const auto& im = model.images[size_t(v.frame)];
       const io::PixelXY o = frames[size_t(v.frame)].transform.to_original(v.x, v.y);
       const Eigen::Vector2d xy(o.x, o.y);
-      const auto reprojected = project(*camera_by_id.at(im.camera_id), im.pose, t.xyz);
+      // The frame's own predicted intrinsics, also under a shared camera: the check is for
+      // VGGT's frames agreeing; the shared camera's spread from them is bundle adjustment's.
+      const auto reprojected = project(frames[size_t(v.frame)].intrinsics, im.pose, t.xyz);
       const double error = reprojected ? (*reprojected - xy).norm() : INFINITY;
       if (error <= max_reprojection_error_px(frames[size_t(v.frame)], max_error_model_px))
-        kept.push_back({size_t(v.frame), xy, error});
+        kept.push_back({size_t(v.frame), xy, (*project(written.at(im.camera_id), im.pose, t.xyz) - xy).norm()});
       else ++dropped;
     }
     if (kept.size() < 2) {

@@ -10,9 +10,11 @@
 // row index, principal point at W/2: VGGT's; COLMAP's pixel centres sit at +0.5, a shift
 // every frame shares, which bundle adjustment does not see). An observation is kept only
 // when the point reprojects onto it within kColmapMaxReprojectionErrorModelPx model pixels
-// (in a frame's original pixels: that divided by its preprocessing scale) with the cameras
-// written; each point's ERROR is the mean of its observations' reprojection errors (original
-// pixels).
+// (in a frame's original pixels: that divided by its preprocessing scale) with the frame's
+// own predicted camera (the camera written, unless shared: a shared camera's intrinsics are
+// the mean of the frames', and how far each frame's are from it is for bundle adjustment to
+// absorb, not a reason to drop the frame's outer observations); each point's ERROR is the
+// mean reprojection error with the cameras written (original pixels), as COLMAP defines it.
 #include <filesystem>
 #include <nlohmann/json.hpp>
 #include <string>

@@ -42,7 +42,9 @@ inline double cast_ray(const model::Camera& cam, double u, double v) {
   return t;
 }
 
-inline SyntheticScene synthetic_scene(int S = 3) {
+// focal_step: frame s's focal length is 48 * (1 + focal_step * (s - 1)) model pixels (VGGT's
+// per-frame intrinsics differ a little).
+inline SyntheticScene synthetic_scene(int S = 3, double focal_step = 0) {
   const int64_t H = 42, W = 56;
   SyntheticScene sc;
   sc.out.S = S;
@@ -54,7 +56,8 @@ inline SyntheticScene synthetic_scene(int S = 3) {
   std::vector<pipeline::ChosenFrame> chosen;
   for (int s = 0; s < S; ++s) {
     model::Camera cam;
-    cam.intrinsic << 48, 0, W / 2.0, 0, 48, H / 2.0, 0, 0, 1;
+    const double f = 48 * (1 + focal_step * (s - 1));
+    cam.intrinsic << f, 0, W / 2.0, 0, f, H / 2.0, 0, 0, 1;
     // Side by side, each turned a little towards the sphere.
     const Eigen::Vector3d centre(-0.25 + 0.25 * s, 0.04 * s, 0.0);
     const Eigen::Matrix3d R_c2w = Eigen::AngleAxisd(-0.08 * (s - 1), Eigen::Vector3d::UnitY()).toRotationMatrix();

@@ -121,6 +121,22 @@ TEST(ColmapExport, SharedCameraIsOneForFramesOfOneSize) {
   EXPECT_LE(check_observations(e.model), pipeline::kColmapMaxReprojectionErrorModelPx);
 }
 
+// The frames' focal lengths 15 % apart: the shared camera (their mean) reprojects up to
+// ~5 model px off at the image edges, which is bundle adjustment's to absorb; observations
+// are checked against each frame's own prediction, so sharing drops none of them.
+TEST(ColmapExport, SharedCameraKeepsTheObservationsOfFramesWithOtherFocalLengths) {
+  TempDir dir;
+  const auto sc = synthetic_scene(3, 0.15);
+  const auto own = export_scene(sc, dir / "own");
+  const auto shared = export_scene(sc, dir / "shared", {io::ColmapFormat::Text, true});
+  ASSERT_EQ(shared.model.cameras.size(), 1u);
+  EXPECT_NEAR(shared.model.cameras[0].params[0], 96.0, 1e-3);  // the mean of 81.6, 96, 110.4
+  EXPECT_GT(observations(own.model), 60u);
+  EXPECT_EQ(observations(shared.model), observations(own.model));
+  EXPECT_LE(check_observations(own.model), pipeline::kColmapMaxReprojectionErrorModelPx);
+  EXPECT_GT(check_observations(shared.model), pipeline::kColmapMaxReprojectionErrorModelPx);
+}
+
 TEST(ColmapExport, NonPositiveFocalLengthIsAWarning) {
   TempDir dir;
   auto sc = synthetic_scene();

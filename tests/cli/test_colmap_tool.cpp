@@ -41,6 +41,7 @@ double analyzer_value(const std::string& out, const std::string& key) {
 void check_with_colmap(const ScratchDir& dir, const fs::path& model, size_t images, bool with_tracks) {
   const auto a = run_colmap(dir, "model_analyzer --path '" + model.string() + "'");
   ASSERT_EQ(a.rc, 0) << a.out;
+  std::printf("colmap model_analyzer %s:\n%s", model.filename().c_str(), a.out.c_str());  // in the test log
   EXPECT_EQ(analyzer_value(a.out, "Registered images"), double(images)) << a.out;
   if (with_tracks) {
     EXPECT_GT(analyzer_value(a.out, "Observations"), 0) << a.out;
@@ -51,6 +52,9 @@ void check_with_colmap(const ScratchDir& dir, const fs::path& model, size_t imag
   const auto ba = run_colmap(dir, "bundle_adjuster --input_path '" + model.string() + "' --output_path '" +
                                       adjusted.string() + "'");
   ASSERT_EQ(ba.rc, 0) << ba.out;
+  std::smatch cost;
+  if (std::regex_search(ba.out, cost, std::regex("Initial cost[^\n]*\n[^\n]*\n?[^\n]*Final cost[^\n]*")))
+    std::printf("colmap bundle_adjuster: %s\n", cost.str().c_str());
   const auto back = io::read_colmap_model(adjusted);
   EXPECT_EQ(back.images.size(), images);
   if (with_tracks) {

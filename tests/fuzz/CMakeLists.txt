@@ -18,6 +18,7 @@ vge_add_fuzz_target(fuzz_config_json LIBS vge_model_io)
 vge_add_fuzz_target(fuzz_tum_trajectory LIBS vge_io)
 vge_add_fuzz_target(fuzz_slam_dataset LIBS vge_io)
 vge_add_fuzz_target(fuzz_colmap LIBS vge_io)
+vge_add_fuzz_target(fuzz_colmap_binary LIBS vge_io)
 vge_add_fuzz_target(fuzz_ply LIBS vge_io)
 vge_add_fuzz_target(fuzz_frame_list LIBS vge_io)
 # vge_select needs the device (k-center on the GPU, DINOv2): the two host-only files of the

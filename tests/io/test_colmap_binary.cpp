@@ -110,7 +110,7 @@ TEST(EvalIoColmapBinary, CamerasBinIsColmapsLayout) {
   TempDir dir;
   io::ColmapModel m;
   m.cameras = {{3, "PINHOLE", 641, 479, {1, 2, 3, 4}}};
-  io::write_colmap_model_binary(dir.path(), m);
+  io::write_colmap_model(dir.path(), m, false, io::ColmapFormat::Binary);
   const std::string b = read_text(dir / "cameras.bin");
   ASSERT_EQ(b.size(), 64u);
   uint64_t count, w, h;
@@ -147,7 +147,7 @@ TEST(EvalIoColmapBinary, TextAndBinaryOfOneModelReadTheSame) {
 
 TEST(EvalIoColmapBinary, MalformedFilesNameFileAndByte) {
   TempDir dir;
-  io::write_colmap_model_binary(dir.path(), odd_model());
+  io::write_colmap_model(dir.path(), odd_model(), false, io::ColmapFormat::Binary);
   const std::string images = read_text(dir / "images.bin");
   write_text(dir / "images.bin", images.substr(0, images.size() - 5));
   expect_error_containing([&] { io::read_colmap_model(dir.path()); }, (dir / "images.bin").string() + ": byte ");
@@ -174,7 +174,7 @@ TEST(EvalIoColmapBinary, ImageOfAnUnknownCameraIsAnError) {
   TempDir dir;
   auto m = odd_model();
   m.images[1].camera_id = 42;
-  io::write_colmap_model_binary(dir.path(), m);
+  io::write_colmap_model(dir.path(), m, false, io::ColmapFormat::Binary);
   expect_error_containing([&] { io::read_colmap_model(dir.path()); }, "camera id 42 is not in cameras.bin");
 }
 
