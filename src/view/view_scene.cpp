@@ -138,8 +138,9 @@ ViewScene load_view_scene(const fs::path& dir, const io::WarningSink& warn) {
   scene.cloud = io::read_ply(ply);
   scene.files.push_back("points.ply");
 
-  if (is_file(dir / "colmap" / "images.txt")) {
-    for (const char* f : {"cameras.txt", "images.txt", "points3D.txt"}) io::note_input(dir / "colmap" / f);
+  // reconstruct writes colmap/ as text, binary (--colmap-format) or both; the reader takes either.
+  if (is_file(dir / "colmap" / "images.txt") || is_file(dir / "colmap" / "images.bin")) {
+    for (const auto& f : io::colmap_file_names(io::ColmapFormat::Both)) io::note_input(dir / "colmap" / f);
     scene.cameras = colmap_cameras(dir / "colmap");
     scene.files.push_back("colmap/");
   }

@@ -5,6 +5,7 @@
 #include <set>
 
 #include "io/atomic_file.h"
+#include "io/colmap.h"
 #include "io/output_rule.h"
 #include "io/test_safetensors_util.h"
 #include "view/base64.h"
@@ -89,6 +90,21 @@ TEST(ViewUnits, GroundTruthIsBroughtBackOntoTheEstimate) {
     EXPECT_LT((scene.ground_truth[i].pose.rotation() - scene.cameras[i].pose.rotation()).norm(), 1e-6) << i;
     EXPECT_EQ(scene.ground_truth[i].intrinsics.fx, 260);
   }
+  io::forget_inputs();
+}
+
+// reconstruct --colmap-format binary writes colmap/*.bin only: the cameras come from those.
+TEST(ViewUnits, CamerasFromABinaryColmapModel) {
+  ScratchDir tmp;
+  write_synthetic_reconstruction(tmp / "recon");
+  const auto colmap = tmp / "recon" / "colmap";
+  const auto model = io::read_colmap_model(colmap);
+  for (const char* f : {"cameras.txt", "images.txt", "points3D.txt"}) std::filesystem::remove(colmap / f);
+  io::write_colmap_model(colmap, model, false, io::ColmapFormat::Binary);
+  io::forget_inputs();
+  const auto scene = view::load_view_scene(tmp / "recon", nullptr);
+  ASSERT_EQ(scene.cameras.size(), 5u);
+  EXPECT_EQ(scene.cameras[0].intrinsics.fx, model.cameras[0].params[0]);
   io::forget_inputs();
 }
 
