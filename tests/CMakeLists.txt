@@ -37,7 +37,8 @@ set_tests_properties(AttentionTiles.OddRowsAndLongKeyBlocks PROPERTIES
   ENVIRONMENT "VGGT_EDGE_VALIDATE=1;VGGT_EDGE_ATTN_ROWS=3;VGGT_EDGE_ATTN_KEYS=8")
 
 vge_add_test(test_eval_io io/test_pose_conventions.cpp io/test_trajectory_io.cpp io/test_trajectory_association.cpp
-             io/test_dataset.cpp io/test_colmap.cpp io/test_ply.cpp io/test_depth_export.cpp io/test_output_rule.cpp)
+             io/test_dataset.cpp io/test_colmap.cpp io/test_colmap_binary.cpp io/test_ply.cpp io/test_depth_export.cpp
+             io/test_color_preview.cpp io/test_output_rule.cpp)
 find_package(ZLIB REQUIRED)  # test_depth_export checks the PNG chunk CRC with zlib's crc32
 target_link_libraries(test_eval_io PRIVATE vge_io ZLIB::ZLIB)
 vge_add_test(test_eval eval/test_umeyama.cpp eval/test_ate_vs_evo.cpp eval/test_rpe.cpp eval/test_pose_auc.cpp
@@ -118,10 +119,17 @@ set_tests_properties(ProfileCli.tiny_fixture_prints_roof_table_and_trace PROPERT
                      FAIL_REGULAR_EXPRESSION "vulkan validation")
 # --- main job issue tests ---: reconstruct and demo (pipeline library in process, and the program)
 vge_add_test(test_reconstruct cli/test_reconstruct_units.cpp cli/test_reconstruct_pipeline.cpp
-             cli/test_reconstruct_bad_input.cpp cli/test_reconstruct_cli.cpp)
+             cli/test_reconstruct_bad_input.cpp cli/test_reconstruct_cli.cpp cli/test_reconstruct_depth.cpp)
 target_link_libraries(test_reconstruct PRIVATE vge_pipeline ZLIB::ZLIB)
 add_dependencies(test_reconstruct vggt-edge)
 target_compile_definitions(test_reconstruct PRIVATE VGE_CLI="$<TARGET_FILE:vggt-edge>"
+                           VGE_DEMO_DATA="${PROJECT_SOURCE_DIR}/data/demo/tum_fr3_office_sg17")
+# COLMAP export: observations on a scene of known geometry (host only), and COLMAP's own
+# model_analyzer and bundle_adjuster on it and on a reconstruction (skipped without colmap).
+vge_add_test(test_colmap_export cli/test_colmap_export.cpp cli/test_colmap_tool.cpp)
+target_link_libraries(test_colmap_export PRIVATE vge_pipeline)
+add_dependencies(test_colmap_export vggt-edge)
+target_compile_definitions(test_colmap_export PRIVATE VGE_CLI="$<TARGET_FILE:vggt-edge>"
                            VGE_DEMO_DATA="${PROJECT_SOURCE_DIR}/data/demo/tum_fr3_office_sg17")
 # Nothing lost, nothing crashes: every command's output rule, exit codes, and signals sent
 # to real child processes.
