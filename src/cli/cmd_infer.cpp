@@ -67,14 +67,15 @@ void infer(const InferArgs& a) {
   const auto t0 = std::chrono::steady_clock::now();
   model::VggtConfig cfg = a.config.empty() ? model::vggt_1b_config() : model::load_config(a.config);
   model::HeadSet heads = model::parse_heads(a.heads);
+  auto weights_file = std::make_shared<io::SafetensorsFile>(a.weights);
   io::SafetensorsFile inputs(a.inputs);
   // As the official model does: query points given (--query-points or the inputs' query_points)
-  // mean the track head runs, whatever --heads says.
+  // mean the track head runs, whatever --heads says (said on a terminal; quiet otherwise).
   if (!heads.track && (!a.query_points.empty() || inputs.contains("query_points"))) {
     heads.track = true;
-    if (!a.quiet) std::fprintf(stderr, "vggt-edge: note: query points given: the track head runs too\n");
+    if (!a.quiet && !a.json && isatty(fileno(stderr)))
+      std::fprintf(stderr, "vggt-edge: note: query points given: the track head runs too\n");
   }
-  auto weights_file = std::make_shared<io::SafetensorsFile>(a.weights);
   // Every missing, unexpected or mis-shaped tensor is reported at once, before any work.
   model::require_valid_checkpoint(*weights_file, model::checkpoint_spec(cfg), heads);
   if (!inputs.contains("images")) throw Error(a.inputs + ": no tensor 'images' ([S, 3, H, W] float in [0, 1])");

@@ -71,7 +71,6 @@ TEST(InferTrackCli, QueryPointsInTheInputsRunTheTrackHead) {
                               "config.json --inputs " + kDir + "inputs.safetensors --heads camera --overwrite --out " +
                               out.string());
   ASSERT_EQ(r.code, 0) << r.output;
-  EXPECT_NE(r.output.find("the track head runs too"), std::string::npos) << r.output;
   expect_track_outputs(out);
   EXPECT_TRUE(io::SafetensorsFile(out).contains("pose_enc"));
   std::filesystem::remove(out);
