@@ -1,5 +1,5 @@
 // `vggt-edge selfcheck [--json]`: runs the kernel families the model and selection use
-// (GEMM, LayerNorm, softmax, GELU, attention, k-center distances) on awkward shapes on the
+// (GEMM on fp32 and int8 weights, 3x3 conv, LayerNorm, softmax, GELU, attention, k-center) on awkward shapes on the
 // selected device and compares them with the CPU references, then prints one summary line.
 // A quick "does this device compute correctly" for users and for `tools/dev demo`; the test
 // suite checks every kernel and format in depth.
@@ -13,6 +13,8 @@
 #include "cli/bench_util.h"
 #include "cli/commands.h"
 #include "ops/attention.h"
+#include "ops/conv2d.h"
+#include "ops/gemm_weight.h"
 #include "ops/elementwise.h"
 #include "ops/gemm.h"
 #include "ops/layer_norm.h"
@@ -69,6 +71,46 @@ void add_selfcheck_command(CLI::App& app) {
         report("gemm", std::to_string(M) + "x" + std::to_string(N) + "x" + std::to_string(K),
                max_rel_err(y.to_host(ctx), want), 1e-5);
       }
+    }
+    {  // GEMM on int8 weights with a per-row mean (W = q*s + mu), as quantised checkpoints run.
+      const int64_t M = 45, N = 70, K = 131;
+      auto xh = random_floats(M * K, 14);
+      auto qf = random_floats(N * K, 15, -127, 127), sh = random_floats(N, 16, 0.001f, 0.01f), mh = random_floats(N, 17, -0.1f, 0.1f);
+      std::vector<int8_t> q(size_t(N * K));
+      std::vector<float> w(size_t(N * K));
+      for (size_t i = 0; i < q.size(); ++i) {
+        q[i] = int8_t(std::lround(qf[i]));
+        w[i] = float(q[i]) * sh[i / size_t(K)] + mh[i / size_t(K)];
+      }
+      auto wq = ops::upload_weight_i8(ctx, q.data(), sh.data(), mh.data(), N, K, "w_int8");
+      Tensor x = Tensor::from_host(ctx, {M, K}, xh.data(), "x"), y(ctx, {M, N}, DType::F32, "y");
+      ops::linear(rec, x, wq.weight, nullptr, y);
+      rec.run();
+      std::vector<float> want(M * N);
+      ref::linear(xh, w, {}, M, N, K, want);
+      report("gemm-int8", std::to_string(M) + "x" + std::to_string(N) + "x" + std::to_string(K),
+             max_rel_err(y.to_host(ctx), want), 1e-4);
+    }
+    {  // 3x3 convolution, stride 1, pad 1, on an odd image (the DPT heads' workhorse).
+      const int64_t F = 2, C = 5, H = 13, W = 11, OC = 7;
+      auto xh = random_floats(F * C * H * W, 51), wh = random_floats(OC * C * 9, 52), bh = random_floats(OC, 53);
+      std::vector<float> x_nhwc(xh.size());
+      for (int64_t f = 0; f < F; ++f)
+        for (int64_t c = 0; c < C; ++c)
+          for (int64_t i = 0; i < H * W; ++i) x_nhwc[size_t((f * H * W + i) * C + c)] = xh[size_t((f * C + c) * H * W + i)];
+      const auto wg = ops::conv_weight_to_gemm(wh, OC, C, 3, 3);
+      Tensor x = Tensor::from_host(ctx, {F, H, W, C}, x_nhwc.data(), "x"),
+             w = Tensor::from_host(ctx, {OC, 9 * C}, wg.data(), "w"), b = Tensor::from_host(ctx, {OC}, bh.data(), "b"),
+             y(ctx, {F, H, W, OC}, DType::F32, "y");
+      const TensorView bv = b.view();
+      ops::conv2d(rec, x, w.view(), &bv, {3, 3, 1, 1}, y);
+      rec.run();
+      const auto nchw = ref::conv2d_nchw(xh, F, C, H, W, wh, bh, OC, 3, 3, 1, 1);
+      std::vector<float> want(nchw.size());
+      for (int64_t f = 0; f < F; ++f)
+        for (int64_t c = 0; c < OC; ++c)
+          for (int64_t i = 0; i < H * W; ++i) want[size_t((f * H * W + i) * OC + c)] = nchw[size_t((f * OC + c) * H * W + i)];
+      report("conv3x3", "2x5x13x11->7", max_rel_err(y.to_host(ctx), want), 1e-5);
     }
     {  // LayerNorm and softmax over an odd row length.
       const int64_t rows = 33, C = 1025;

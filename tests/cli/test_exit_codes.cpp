@@ -117,14 +117,14 @@ TEST(Selfcheck, CoversEveryKernelFamilyAndSaysSo) {
   ScratchDir tmp;
   const auto text = run_cli(tmp, "selfcheck");
   ASSERT_EQ(text.rc, 0) << text.out << text.err;
-  EXPECT_NE(text.out.find("selfcheck: 7 of 7 checks passed on "), std::string::npos) << text.out;
+  EXPECT_NE(text.out.find("selfcheck: 9 of 9 checks passed on "), std::string::npos) << text.out;
   const auto json = run_cli(tmp, "selfcheck --json");
   ASSERT_EQ(json.rc, 0) << json.err;
   const auto j = nlohmann::json::parse(json.out);
   EXPECT_TRUE(j["ok"].get<bool>());
   std::set<std::string> ops;
   for (const auto& c : j["checks"]) ops.insert(c["op"].get<std::string>());
-  EXPECT_EQ(ops, (std::set<std::string>{"gemm", "layernorm", "softmax", "gelu", "attention", "kcenter"}));
+  EXPECT_EQ(ops, (std::set<std::string>{"gemm", "gemm-int8", "conv3x3", "layernorm", "softmax", "gelu", "attention", "kcenter"}));
 }
 
 }  // namespace
