@@ -198,6 +198,7 @@ ReconstructResult run_stages(const ReconstructOptions& o, const ReconstructCallb
     // From the files just written, as `vggt-edge view DIR` would: one way to make the page.
     view::ViewOptions vo = *o.view;
     vo.overwrite = false;  // the staging folder is new
+    vo.title = dir.final_path().filename().string();  // not the staging folder's DIR.partial-<pid>
     const auto page = view::write_view_page(stage_dir, vo, warn);
     ex.files.push_back("view.html");
     clock.end(std::to_string(page.points_in_page) + " points, " + std::to_string(page.bytes / 1000000) + " MB");

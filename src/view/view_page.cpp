@@ -172,7 +172,8 @@ std::string build_view_page(const ViewScene& scene, const ViewOptions& options, 
   // The folder's own name, also for "out/" or "." (whose filename() is empty or ".").
   std::error_code ec;
   const fs::path resolved = fs::weakly_canonical(fs::absolute(scene.dir), ec);
-  const std::string title = "vggt-edge view: " + (ec ? scene.dir : resolved).filename().string();
+  const std::string title =
+      "vggt-edge view: " + (options.title.empty() ? (ec ? scene.dir : resolved).filename().string() : options.title);
   const std::string page = fill_template(assets::page_template(),
                                          {{"GENERATOR", "vggt-edge " VGGT_EDGE_VERSION_STRING},
                                           {"TITLE", html_escape(title)},

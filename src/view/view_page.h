@@ -22,6 +22,7 @@ struct ViewOptions {
   size_t max_points = kDefaultMaxPoints;  // more in points.ply: a deterministic random subset
   int thumbnail_width = 160;              // pixels
   bool overwrite = false;                 // replace an existing DIR/view.html
+  std::string title;                      // the page's name; empty: DIR's own name
 };
 
 struct ViewSummary {

@@ -132,7 +132,7 @@ TEST(ViewCli, MillionsOfPointsStayUnderThirtyMegabytes) {
 TEST(ViewCli, ReconstructViewWritesThePageIntoItsFolder) {
   ScratchDir tmp;
   const auto r = run_cli(tmp, "reconstruct " + q(kDemoData) + " " + tiny_args() +
-                                  " --frames 4 --select uniform --view --out " + q(tmp / "out") + " --json");
+                                  " --frames 4 --strategy uniform --view --out " + q(tmp / "out") + " --json");
   ASSERT_EQ(r.rc, 0) << r.err;
   const auto j = nlohmann::json::parse(r.out);
   const auto files = j["files"].get<std::vector<std::string>>();
@@ -146,6 +146,9 @@ TEST(ViewCli, ReconstructViewWritesThePageIntoItsFolder) {
   // The demo sequence has ground truth (for 3 of these 4 frames): one camera per groundtruth.tum pose.
   EXPECT_EQ(data["ground_truth"].size(), io::read_tum_trajectory(tmp / "out" / "groundtruth.tum").size());
   EXPECT_GE(data["ground_truth"].size(), 3u);
+  // Named after the folder the user asked for, not the staging one it was built in.
+  EXPECT_NE(html.find("vggt-edge view: out<"), std::string::npos);
+  EXPECT_EQ(html.find(".partial-"), std::string::npos);
 }
 
 }  // namespace
