@@ -66,6 +66,12 @@ std::optional<Pixel> match_in_frame(const PointMaps& maps, int64_t j, const Fram
                                     const Eigen::Vector3d& X, const PointMapMatching& m) {
   const auto p = project(f.model_camera, X);
   if (!p) return std::nullopt;
+  // Only a projection near the frame can match; anything else (far outside, or not finite
+  // from a degenerate predicted camera) is rejected before it is rounded to an integer.
+  const double r = double(m.search_radius) + 1;
+  if (!(p->x >= double(rect.x0) - r && p->x <= double(rect.x1) + r && p->y >= double(rect.y0) - r &&
+        p->y <= double(rect.y1) + r))
+    return std::nullopt;
   const int64_t cx = std::lround(p->x), cy = std::lround(p->y);
   std::optional<Pixel> best;
   double best_gap = m.max_gap * p->z;
@@ -129,7 +135,9 @@ std::vector<SceneTrack> tracks_from_track_head(const model::VggtOutputs& out, co
       const size_t i = size_t(s * out.N + n);
       const double x = out.track[2 * i], y = out.track[2 * i + 1];
       const PixelRect rect = content_rect(frames[size_t(s)].transform, maps.H, maps.W);
-      const int64_t px = std::lround(x), py = std::lround(y);
+      // A track far off the frame (or not finite) is no observation: checked before rounding.
+      const bool near_frame = std::abs(x) < 1e9 && std::abs(y) < 1e9;
+      const int64_t px = near_frame ? std::lround(x) : -1, py = near_frame ? std::lround(y) : -1;
       if (!(out.vis[i] >= min_visibility) || !rect.contains(px, py)) {
         if (s == 0) break;  // the query frame's own position must be usable: it gives the 3D point
         continue;
