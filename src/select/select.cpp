@@ -53,7 +53,8 @@ namespace {
 // Online k-center over the frames in order. On the path, a sketch of the path (no
 // embeddings but the last; select/sequence_path.h); on the embedding, the doubling
 // algorithm (at most 2k+1 embeddings; select/online_kcenter.h).
-void run_online(const Embeddings& e, const SelectOptions& o, Context* ctx, SelectionResult& r) {
+void run_online(const Embeddings& e, std::span<const double> path, const SelectOptions& o, Context* ctx,
+                SelectionResult& r) {
   r.details = {{"metric", metric_name(o.metric)}};
   if (o.metric == Metric::Path) {
     OnlinePathKCenter online(r.k);
@@ -63,7 +64,7 @@ void run_online(const Embeddings& e, const SelectOptions& o, Context* ctx, Selec
     r.objective_name = "path_radius";
     r.details["sketch_frames"] = online.held();
     // The same frames offline, for comparison.
-    r.details["offline_kcenter_path_radius"] = kcenter_on_path(path_coordinates(e), r.k).radius;
+    r.details["offline_kcenter_path_radius"] = kcenter_on_path(path, r.k).radius;
     return;
   }
   OnlineKCenter online(r.k, e.dim);
@@ -103,6 +104,8 @@ SelectionResult select_frames(const Embeddings& e, const SelectOptions& o, Conte
   if (o.k > e.n)
     r.warnings.push_back("--frames " + std::to_string(o.k) + " is more than the " + std::to_string(e.n) +
                          " frames: selecting all " + std::to_string(e.n));
+  // Every strategy reports its path radius too, so the coordinates are computed once, here.
+  const std::vector<double> path = path_coordinates(e);
   double kcenter_radius = -1;
   switch (o.strategy) {
     case Strategy::Uniform:
@@ -124,7 +127,7 @@ SelectionResult select_frames(const Embeddings& e, const SelectOptions& o, Conte
     }
     case Strategy::KCenter: {
       if (o.metric == Metric::Path) {
-        r.indices = kcenter_on_path(path_coordinates(e), r.k).indices;
+        r.indices = kcenter_on_path(path, r.k).indices;
         r.objective_name = "path_radius";
         r.details = {{"metric", "path"}, {"solver", "exact (1-D)"}};
         break;
@@ -141,14 +144,13 @@ SelectionResult select_frames(const Embeddings& e, const SelectOptions& o, Conte
       break;
     }
     case Strategy::OnlineKCenter:
-      run_online(e, o, ctx, r);
+      run_online(e, path, o, ctx, r);
       break;
   }
   // k-center's traversal already knows its radius (the GPU's in float, ~1e-6 relative);
   // the others are measured here in double, O(n k D).
   r.covering_radius = kcenter_radius >= 0 ? kcenter_radius : covering_radius(e, r.indices);
-  const auto s = path_coordinates(e);
-  path_coverage(s, r.indices, &r.path_radius, &r.path_mean);
+  path_coverage(path, r.indices, &r.path_radius, &r.path_mean);
   r.max_gap_frames = max_gap(e.n, r.indices);
   if (r.objective_name == "covering_radius") r.objective = r.covering_radius;
   if (r.objective_name == "path_radius") r.objective = r.path_radius;
