@@ -20,7 +20,7 @@ endfunction()
 vge_add_test(test_runtime runtime/test_device_select.cpp runtime/test_memory.cpp runtime/test_recorder.cpp
              runtime/test_kernel_options.cpp runtime/test_recorder_sync.cpp runtime/test_recorder_errors.cpp
              runtime/test_lifetimes.cpp runtime/test_full_subgroups.cpp runtime/test_weights_release.cpp
-             runtime/test_device_profile.cpp)
+             runtime/test_device_profile.cpp runtime/test_shader_registry.cpp)
 # One test file per op (tests/ops/test_<op>.cpp; the GEMM's in four), plus the binding split across ops.
 vge_add_test(test_ops ops/test_elementwise.cpp ops/test_layer_norm.cpp ops/test_softmax.cpp
          ops/test_gemm.cpp ops/test_gemm_weights.cpp ops/test_gemm_f16.cpp ops/test_gemm_coopmat.cpp

@@ -25,8 +25,8 @@ add_executable(vggt-edge
   cmd_profile.cpp
 )
 target_include_directories(vggt-edge PRIVATE ${PROJECT_SOURCE_DIR}/src)
-find_package(BLAS REQUIRED)  # OpenBLAS: the CPU reference of `bench gemm`
-target_link_libraries(vggt-edge PRIVATE vge_model vge_ops vge_ops_ref CLI11::CLI11 Eigen3::Eigen OpenMP::OpenMP_CXX ${BLAS_LIBRARIES})
+# OpenBLAS, the benches' CPU reference, is opened at run time (bench_reference.cpp), not linked.
+target_link_libraries(vggt-edge PRIVATE vge_model vge_ops vge_ops_ref CLI11::CLI11 Eigen3::Eigen OpenMP::OpenMP_CXX ${CMAKE_DL_LIBS})
 # `--version` names the revision it was built from (a clone without .git: "unknown"). Configure
 # re-runs when HEAD moves, so the name follows commits.
 find_package(Git QUIET)

@@ -44,10 +44,10 @@ void bench_attention(const AttnArgs& a) {
   const CpuReferenceInfo ref_info = cpu_reference_info();
   std::vector<float> ref_out(size_t(B * N * C));
   auto ref_once = [&] { reference_attention(qkv.data(), B, N, a.heads, a.dim, ref_out.data()); };
-  ref_once();
+  ref_once();  // the answer to check, with or without OpenBLAS; timed only with it
   std::vector<double> ref;
-  for (int i = 0; i < a.repeat; ++i) ref.push_back(time_s(ref_once));
-  const double t_ref = median(ref);
+  for (int i = 0; ref_info.timed() && i < a.repeat; ++i) ref.push_back(time_s(ref_once));
+  const double t_ref = ref.empty() ? 0.0 : median(ref);
 
   auto oh = o.to_host(ctx);
   double max_err = 0, max_ref = 0;
@@ -55,15 +55,16 @@ void bench_attention(const AttnArgs& a) {
     max_err = std::max(max_err, double(std::fabs(oh[i] - ref_out[i])));
     max_ref = std::max(max_ref, double(std::fabs(ref_out[i])));
   }
-  const double gflops = flops / t_wall * 1e-9, ref_gflops = flops / t_ref * 1e-9;
+  const double gflops = flops / t_wall * 1e-9, ref_gflops = ref.empty() ? 0.0 : flops / t_ref * 1e-9;
+  auto timed = [&](double v) { return ref.empty() ? nlohmann::json() : nlohmann::json(v); };
   // Memory: the kernel's working set is O(N·d); the reference holds N×N scores.
   const double kernel_bytes = 4.0 * B * N * 4 * C, ref_scores_bytes = 4.0 * N * N;
   nlohmann::json out{{"op", "attention"}, {"batches", B}, {"tokens", N}, {"heads", a.heads}, {"head_dim", a.dim},
                      {"device", ctx.caps().name}, {"ms", t_wall * 1e3}, {"gflops", gflops},
                      {"gpu_ms", t_gpu * 1e3}, {"gb_per_s", kernel_bytes / t_wall * 1e-9},
                      {"reference", "openblas-materialised"}, {"reference_threads", ref_info.threads},
-                     {"reference_isa", ref_info.isa}, {"reference_blas", ref_info.blas},
-                     {"reference_ms", t_ref * 1e3}, {"reference_gflops", ref_gflops}, {"ratio", gflops / ref_gflops},
+                     {"reference_isa", ref_info.isa}, {"reference_blas", ref_info.timed() ? ref_info.blas : "none: " + ref_info.missing},
+                     {"reference_ms", timed(t_ref * 1e3)}, {"reference_gflops", timed(ref_gflops)}, {"ratio", timed(gflops / ref_gflops)},
                      {"reference_score_bytes", ref_scores_bytes}, {"max_rel_err", max_ref > 0 ? max_err / max_ref : max_err}};
   if (a.json) {
     std::cout << out.dump(2) << "\n";
@@ -72,9 +73,14 @@ void bench_attention(const AttnArgs& a) {
   std::printf("attention %lld batch x %lld heads x %lld tokens x d%lld on %s, median of %d\n", (long long)B,
               (long long)a.heads, (long long)N, (long long)a.dim, ctx.caps().name.c_str(), a.repeat);
   std::printf("  vulkan : %9.2f ms  %7.2f GFLOP/s  (GPU timestamps %.2f ms), O(N·d) memory\n", t_wall * 1e3, gflops, t_gpu * 1e3);
-  std::printf("  cpu ref: %9.2f ms  %7.2f GFLOP/s  (%s; %s of scores per head)\n", t_ref * 1e3, ref_gflops,
-              ref_info.text().c_str(), format_bytes(uint64_t(ref_scores_bytes)).c_str());
-  std::printf("  ratio  : %.3f of the CPU reference   max rel err %.2e\n", gflops / ref_gflops, out["max_rel_err"].get<double>());
+  if (ref_info.timed()) {
+    std::printf("  cpu ref: %9.2f ms  %7.2f GFLOP/s  (%s; %s of scores per head)\n", t_ref * 1e3, ref_gflops,
+                ref_info.text().c_str(), format_bytes(uint64_t(ref_scores_bytes)).c_str());
+    std::printf("  ratio  : %.3f of the CPU reference   ", gflops / ref_gflops);
+  } else {
+    std::printf("  cpu ref: %s\n  ", ref_info.text().c_str());
+  }
+  std::printf("max rel err %.2e\n", out["max_rel_err"].get<double>());
 }
 
 }  // namespace

@@ -56,9 +56,9 @@ void bench_conv(const ConvArgs& a) {
   auto ref_once = [&] {
     reference_conv_nhwc(x.data(), a.frames, a.h, a.w, a.c, wg.data(), b.data(), a.oc, a.k, a.stride, a.pad, Y.data());
   };
-  ref_once();
+  ref_once();  // the answer to check, with or without OpenBLAS; timed only with it
   std::vector<double> ref;
-  for (int i = 0; i < a.repeat; ++i) ref.push_back(time_s(ref_once));
+  for (int i = 0; ref_info.timed() && i < a.repeat; ++i) ref.push_back(time_s(ref_once));
 
   const auto got = ty.to_host(ctx);
   double max_err = 0, max_ref = 0;
@@ -67,8 +67,9 @@ void bench_conv(const ConvArgs& a) {
     max_ref = std::max(max_ref, double(std::fabs(Y[size_t(i)])));
   }
   const double flops = 2.0 * double(rows) * double(K) * double(a.oc);
-  const double t_wall = dev.wall_s, t_gpu = dev.gpu_s, t_ref = median(ref);
-  const double gflops = flops / t_wall * 1e-9, ref_gflops = flops / t_ref * 1e-9;
+  const double t_wall = dev.wall_s, t_gpu = dev.gpu_s, t_ref = ref.empty() ? 0.0 : median(ref);
+  const double gflops = flops / t_wall * 1e-9, ref_gflops = ref.empty() ? 0.0 : flops / t_ref * 1e-9;
+  auto timed = [&](double v) { return ref.empty() ? nlohmann::json() : nlohmann::json(v); };
   // Bytes an ideal conv moves: input, weight and output once.
   const double bytes = 4.0 * (double(x.size()) + double(wg.size()) + double(rows * a.oc));
   nlohmann::json out{{"op", "conv2d"},        {"frames", a.frames},
@@ -79,9 +80,9 @@ void bench_conv(const ConvArgs& a) {
                      {"ms", t_wall * 1e3},    {"gpu_ms", t_gpu * 1e3},
                      {"gflops", gflops},      {"gb_per_s", bytes / t_wall * 1e-9},
                      {"reference", "openblas-im2col-gemm"}, {"reference_threads", ref_info.threads},
-                     {"reference_isa", ref_info.isa}, {"reference_blas", ref_info.blas},
-                     {"reference_ms", t_ref * 1e3}, {"reference_gflops", ref_gflops},
-                     {"ratio", gflops / ref_gflops}, {"max_rel_err", max_ref > 0 ? max_err / max_ref : max_err}};
+                     {"reference_isa", ref_info.isa}, {"reference_blas", ref_info.timed() ? ref_info.blas : "none: " + ref_info.missing},
+                     {"reference_ms", timed(t_ref * 1e3)}, {"reference_gflops", timed(ref_gflops)},
+                     {"ratio", timed(gflops / ref_gflops)}, {"max_rel_err", max_ref > 0 ? max_err / max_ref : max_err}};
   if (a.json) {
     std::cout << out.dump(2) << "\n";
     return;
@@ -91,8 +92,13 @@ void bench_conv(const ConvArgs& a) {
               (long long)a.k, (long long)a.stride, (long long)a.pad, ctx.caps().name.c_str(), a.repeat);
   std::printf("  vulkan : %9.2f ms  %7.2f GFLOP/s  (GPU timestamps %.2f ms; im2col + GEMM)\n", t_wall * 1e3, gflops,
               t_gpu * 1e3);
-  std::printf("  cpu ref: %9.2f ms  %7.2f GFLOP/s  (im2col + GEMM; %s)\n", t_ref * 1e3, ref_gflops, ref_info.text().c_str());
-  std::printf("  ratio  : %.3f of the CPU reference   max rel err %.2e\n", gflops / ref_gflops, out["max_rel_err"].get<double>());
+  if (ref_info.timed()) {
+    std::printf("  cpu ref: %9.2f ms  %7.2f GFLOP/s  (im2col + GEMM; %s)\n", t_ref * 1e3, ref_gflops, ref_info.text().c_str());
+    std::printf("  ratio  : %.3f of the CPU reference   ", gflops / ref_gflops);
+  } else {
+    std::printf("  cpu ref: %s\n  ", ref_info.text().c_str());
+  }
+  std::printf("max rel err %.2e\n", out["max_rel_err"].get<double>());
 }
 
 }  // namespace

@@ -6,7 +6,6 @@
 // check then uses the fp16-rounded X and R, the error against fp32 includes their rounding.
 // Kernel / tile: VGGT_EDGE_GEMM_KERNEL, VGGT_EDGE_GEMM_TILE (ops/gemm.h).
 #include <Eigen/Core>
-#include <cblas.h>
 #include <cmath>
 #include <cstdio>
 #include <iostream>
@@ -150,15 +149,16 @@ void bench_gemm(const GemmArgs& a) {
   ref_once();
 
   // OpenBLAS sgemm (kernels chosen at run time for this CPU, all its threads): the reference.
+  // Without OpenBLAS (cli/bench_reference.h) nothing is timed against: Eigen here is no reference.
   std::vector<float> yb(size_t(a.m * a.n));
-  auto blas_once = [&] {
-    cblas_sgemm(CblasRowMajor, CblasNoTrans, CblasTrans, int(a.m), int(a.n), int(a.k), 1.0f, xh.data(), int(a.k),
-                wh.data(), int(a.k), 0.0f, yb.data(), int(a.n));
-  };
-  blas_once();
-  std::vector<double> blas;
-  for (int i = 0; i < a.repeat; ++i) blas.push_back(time_s(blas_once));
-  const double t_blas = median(blas);
+  auto blas_once = [&] { reference_sgemm(true, a.m, a.n, a.k, 1.0f, xh.data(), wh.data(), yb.data()); };
+  double t_blas = 0;
+  if (ref_info.timed()) {
+    blas_once();
+    std::vector<double> blas;
+    for (int i = 0; i < a.repeat; ++i) blas.push_back(time_s(blas_once));
+    t_blas = median(blas);
+  }
 
   // Agreement: with the kernel's own weights (a benchmark of a wrong kernel is worthless), and
   // the quantisation error against the fp32 product.
@@ -191,7 +191,9 @@ void bench_gemm(const GemmArgs& a) {
     q_ss += double(Yf.data()[i]) * Yf.data()[i];
   }
 
-  const double gflops = flops / t_wall * 1e-9, blas_gflops = flops / t_blas * 1e-9;
+  const double gflops = flops / t_wall * 1e-9, blas_gflops = ref_info.timed() ? flops / t_blas * 1e-9 : 0.0;
+  // Reference fields: null when there is no OpenBLAS to time.
+  auto timed = [&](double v) { return ref_info.timed() ? nlohmann::json(v) : nlohmann::json(); };
   nlohmann::json out{
       {"op", "gemm"},
       {"m", a.m}, {"n", a.n}, {"k", a.k},
@@ -214,14 +216,14 @@ void bench_gemm(const GemmArgs& a) {
       {"gbps", bytes / t_wall * 1e-9},
       {"gpu_ms", t_gpu * 1e3},
       {"gpu_gflops", t_gpu > 0 ? flops / t_gpu * 1e-9 : 0.0},
-      {"reference", "openblas sgemm (" + ref_info.blas + ")"},
+      {"reference", ref_info.timed() ? "openblas sgemm (" + ref_info.blas + ")" : "none: " + ref_info.missing},
       {"reference_threads", ref_info.threads},
       {"reference_isa", ref_info.isa},
-      {"reference_ms", t_blas * 1e3},
-      {"reference_gflops", blas_gflops},
-      {"ratio", gflops / blas_gflops},
-      {"openblas_gflops", blas_gflops},
-      {"ratio_openblas", gflops / blas_gflops},
+      {"reference_ms", timed(t_blas * 1e3)},
+      {"reference_gflops", timed(blas_gflops)},
+      {"ratio", timed(gflops / blas_gflops)},
+      {"openblas_gflops", timed(blas_gflops)},
+      {"ratio_openblas", timed(gflops / blas_gflops)},
       {"max_rel_err", max_ref > 0 ? max_err / max_ref : max_err},
       {"quant_rel_rmse_vs_f32", q_ss > 0 ? std::sqrt(q_se / q_ss) : 0.0},
   };
@@ -236,10 +238,14 @@ void bench_gemm(const GemmArgs& a) {
               out["tile"].get<std::string>().c_str(), a.repeat);
   std::printf("  vulkan : %9.2f ms  %7.2f GFLOP/s  %6.2f GB/s  (GPU timestamps %.2f ms)\n", t_wall * 1e3, gflops,
               bytes / t_wall * 1e-9, t_gpu * 1e3);
-  std::printf("  openblas:%9.2f ms  %7.2f GFLOP/s  (sgemm fp32, no bias; %s)\n", t_blas * 1e3, blas_gflops,
-              ref_info.blas.c_str());
-  std::printf("  ratio  : %.3f of OpenBLAS   max rel err %.2e (vs own weights), rel RMSE %.2e vs fp32\n",
-              gflops / blas_gflops, out["max_rel_err"].get<double>(),
+  if (ref_info.timed()) {
+    std::printf("  openblas:%9.2f ms  %7.2f GFLOP/s  (sgemm fp32, no bias; %s)\n", t_blas * 1e3, blas_gflops,
+                ref_info.blas.c_str());
+    std::printf("  ratio  : %.3f of OpenBLAS   ", gflops / blas_gflops);
+  } else {
+    std::printf("  openblas: %s\n  ", ref_info.text().c_str());
+  }
+  std::printf("max rel err %.2e (vs own weights), rel RMSE %.2e vs fp32\n", out["max_rel_err"].get<double>(),
               out["quant_rel_rmse_vs_f32"].get<double>());
 }
 

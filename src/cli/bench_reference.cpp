@@ -1,10 +1,12 @@
 #include "cli/bench_reference.h"
 
-#include <cblas.h>
+#include <dlfcn.h>
 #include <omp.h>
 
+#include <Eigen/Core>
 #include <algorithm>
 #include <cmath>
+#include <cstdlib>
 #include <limits>
 
 namespace vge::cli {
@@ -52,7 +54,80 @@ VGE_HOST_CLONES void add_bias_rows(float* y, const float* b, int64_t rows, int64
   }
 }
 
+// OpenBLAS, opened on first use. The CBLAS ABI is fixed (the enum values below are the
+// standard's), so no header is needed; openblas_get_corename / _num_threads are optional.
+struct OpenBlas {
+  using Sgemm = void (*)(int order, int trans_a, int trans_b, int m, int n, int k, float alpha, const float* a, int lda,
+                         const float* b, int ldb, float beta, float* c, int ldc);
+  Sgemm sgemm = nullptr;
+  int (*get_num_threads)() = nullptr;
+  void (*set_num_threads)(int) = nullptr;
+  char* (*get_corename)() = nullptr;
+  std::string library, missing;
+};
+constexpr int kCblasRowMajor = 101, kCblasNoTrans = 111, kCblasTrans = 112;
+
+OpenBlas open_blas() {
+  OpenBlas b;
+  const char* forced = std::getenv("VGGT_EDGE_OPENBLAS");
+  const std::vector<std::string> names =
+      forced && *forced ? std::vector<std::string>{forced} : std::vector<std::string>{"libopenblas.so.0", "libopenblas.so"};
+  std::string tried;
+  for (const auto& name : names) {
+    void* h = dlopen(name.c_str(), RTLD_NOW | RTLD_LOCAL);
+    if (!h) {
+      tried += (tried.empty() ? "" : ", ") + name;
+      continue;
+    }
+    b.sgemm = reinterpret_cast<OpenBlas::Sgemm>(dlsym(h, "cblas_sgemm"));
+    if (!b.sgemm) {
+      tried += (tried.empty() ? "" : ", ") + name + " (no cblas_sgemm)";
+      continue;
+    }
+    b.get_num_threads = reinterpret_cast<int (*)()>(dlsym(h, "openblas_get_num_threads"));
+    b.set_num_threads = reinterpret_cast<void (*)(int)>(dlsym(h, "openblas_set_num_threads"));
+    b.get_corename = reinterpret_cast<char* (*)()>(dlsym(h, "openblas_get_corename"));
+    b.library = name;
+    return b;
+  }
+  b.missing = "OpenBLAS not found (tried " + tried +
+              (forced && *forced ? ", from VGGT_EDGE_OPENBLAS" : "") + "; Debian: apt-get install libopenblas0)";
+  return b;
+}
+
+const OpenBlas& blas() {
+  static const OpenBlas b = open_blas();
+  return b;
+}
+
+// Pins OpenBLAS to one thread for a scope (the loops around it own the cores).
+struct SingleThreadedBlas {
+  int saved = 0;
+  SingleThreadedBlas() {
+    if (blas().get_num_threads && blas().set_num_threads) saved = blas().get_num_threads(), blas().set_num_threads(1);
+  }
+  ~SingleThreadedBlas() {
+    if (saved) blas().set_num_threads(saved);
+  }
+};
+
 }  // namespace
+
+void reference_sgemm(bool transpose_b, int64_t m, int64_t n, int64_t k, float alpha, const float* a, const float* b,
+                     float* c) {
+  if (blas().sgemm) {
+    blas().sgemm(kCblasRowMajor, kCblasNoTrans, transpose_b ? kCblasTrans : kCblasNoTrans, int(m), int(n), int(k),
+                 alpha, a, int(k), b, transpose_b ? int(k) : int(n), 0.0f, c, int(n));
+    return;
+  }
+  using RowMajor = Eigen::Matrix<float, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
+  Eigen::Map<const RowMajor> A(a, m, k);
+  Eigen::Map<RowMajor> C(c, m, n);
+  if (transpose_b)
+    C.noalias() = alpha * (A * Eigen::Map<const RowMajor>(b, n, k).transpose());
+  else
+    C.noalias() = alpha * (A * Eigen::Map<const RowMajor>(b, k, n));
+}
 
 CpuReferenceInfo cpu_reference_info() {
   CpuReferenceInfo info;
@@ -63,12 +138,19 @@ CpuReferenceInfo cpu_reference_info() {
   info.isa = "baseline";
 #endif
   info.threads = omp_get_max_threads();
-  const char* core = openblas_get_corename();
-  info.blas = std::string("OpenBLAS ") + (core ? core : "?") + ", " + std::to_string(openblas_get_num_threads()) + " threads";
+  const OpenBlas& b = blas();
+  if (!b.sgemm) {
+    info.missing = b.missing;
+    return info;
+  }
+  const char* core = b.get_corename ? b.get_corename() : nullptr;
+  info.blas = "OpenBLAS " + std::string(core ? core : b.library.c_str()) +
+              (b.get_num_threads ? ", " + std::to_string(b.get_num_threads()) + " threads" : std::string());
   return info;
 }
 
 std::string CpuReferenceInfo::text() const {
+  if (!timed()) return "not timed: " + missing;
   return blas + "; loops " + isa + ", " + std::to_string(threads) + " OpenMP threads";
 }
 
@@ -77,8 +159,7 @@ void reference_attention(const float* qkv, int64_t B, int64_t N, int64_t heads, 
   const float scale = 1.0f / std::sqrt(float(dim));
   // Heads in parallel, one single-threaded sgemm each (as PyTorch's CPU bmm splits batches): no
   // OpenMP and OpenBLAS threads competing for the same cores between the steps.
-  const int blas_threads = openblas_get_num_threads();
-  openblas_set_num_threads(1);
+  const SingleThreadedBlas single;
 #pragma omp parallel
   {
     std::vector<float> Q(size_t(N * dim)), K(Q.size()), V(Q.size()), S(size_t(N * N)), O(Q.size());
@@ -91,15 +172,12 @@ void reference_attention(const float* qkv, int64_t B, int64_t N, int64_t heads, 
         std::copy(row + C, row + C + dim, K.data() + n * dim);
         std::copy(row + 2 * C, row + 2 * C + dim, V.data() + n * dim);
       }
-      cblas_sgemm(CblasRowMajor, CblasNoTrans, CblasTrans, int(N), int(N), int(dim), scale, Q.data(), int(dim),
-                  K.data(), int(dim), 0.0f, S.data(), int(N));
+      reference_sgemm(true, N, N, dim, scale, Q.data(), K.data(), S.data());
       for (int64_t n = 0; n < N; ++n) softmax_row(S.data() + n * N, N);
-      cblas_sgemm(CblasRowMajor, CblasNoTrans, CblasNoTrans, int(N), int(dim), int(N), 1.0f, S.data(), int(N),
-                  V.data(), int(dim), 0.0f, O.data(), int(dim));
+      reference_sgemm(false, N, dim, N, 1.0f, S.data(), V.data(), O.data());
       for (int64_t n = 0; n < N; ++n) std::copy_n(O.data() + n * dim, dim, out + (b * N + n) * C + h * dim);
     }
   }
-  openblas_set_num_threads(blas_threads);
 }
 
 void reference_conv_nhwc(const float* x, int64_t F, int64_t H, int64_t W, int64_t C, const float* w, const float* b,
@@ -124,17 +202,15 @@ void reference_conv_nhwc(const float* x, int64_t F, int64_t H, int64_t W, int64_
   }
   // One block of rows per thread, single-threaded sgemm each (OpenMP's spinning threads would
   // otherwise compete with OpenBLAS's own for the cores right after the im2col).
-  const int blas_threads = openblas_get_num_threads();
-  openblas_set_num_threads(1);
-#pragma omp parallel
   {
-    const int64_t T = omp_get_num_threads(), t = omp_get_thread_num();
-    const int64_t r0 = rows * t / T, r1 = rows * (t + 1) / T;
-    if (r1 > r0)
-      cblas_sgemm(CblasRowMajor, CblasNoTrans, CblasTrans, int(r1 - r0), int(OC), int(K), 1.0f, col.data() + r0 * K,
-                  int(K), w, int(K), 0.0f, out + r0 * OC, int(OC));
+    const SingleThreadedBlas single;
+#pragma omp parallel
+    {
+      const int64_t T = omp_get_num_threads(), t = omp_get_thread_num();
+      const int64_t r0 = rows * t / T, r1 = rows * (t + 1) / T;
+      if (r1 > r0) reference_sgemm(true, r1 - r0, OC, K, 1.0f, col.data() + r0 * K, w, out + r0 * OC);
+    }
   }
-  openblas_set_num_threads(blas_threads);
   add_bias_rows(out, b, rows, OC);
 }
 

@@ -5,6 +5,12 @@
 // OpenMP and are compiled for the host's instruction set by function multiversioning
 // (target_clones: AVX-512, AVX2 or baseline, chosen when the program loads), so the portable
 // product binary still measures against a native reference.
+//
+// OpenBLAS is opened at run time (dlopen libopenblas.so.0, or VGGT_EDGE_OPENBLAS=FILE), not
+// linked: only the benches use it, and an edge device or the relocatable bundle should not carry
+// 37 MB of CPU kernels for them. Without it the products fall back to Eigen, which still checks
+// the kernels' answers, but nothing is timed against it (Eigen here is built for baseline x86-64:
+// a ratio against it would flatter us); the benches say so.
 #include <cstdint>
 #include <string>
 #include <vector>
@@ -14,10 +20,16 @@ namespace vge::cli {
 struct CpuReferenceInfo {
   std::string isa;      // widest vector ISA the loops run with: "avx512f", "avx2" or "baseline x86-64"
   int threads = 1;      // OpenMP threads of the loops (OpenBLAS uses as many)
-  std::string blas;     // "OpenBLAS <core>"
+  std::string blas;     // "OpenBLAS <core>, N threads"; empty when there is no OpenBLAS
+  std::string missing;  // why there is none (the library names tried)
+  bool timed() const { return !blas.empty(); }  // a speed reference exists
   std::string text() const;  // one line for the benches' output
 };
 CpuReferenceInfo cpu_reference_info();
+
+// C = alpha · A·B (B [k, n]) or A·Bᵀ (B [n, k]), row-major and dense: OpenBLAS's sgemm, else Eigen.
+void reference_sgemm(bool transpose_b, int64_t m, int64_t n, int64_t k, float alpha, const float* a, const float* b,
+                     float* c);
 
 // softmax(Q·Kᵀ/√d)·V per (batch, head) of a fused [B, N, 3·heads·dim] QKV, scores materialised per
 // head as PyTorch's explicit path does; out [B, N, heads·dim].

@@ -15,4 +15,5 @@ add_library(vge_runtime STATIC
   shader_registry.cpp
   spirv_requirements.cpp)
 target_include_directories(vge_runtime PUBLIC ${PROJECT_SOURCE_DIR}/src ${PROJECT_SOURCE_DIR}/include)
-target_link_libraries(vge_runtime PUBLIC Vulkan::Vulkan nlohmann_json::nlohmann_json PRIVATE vge_shaders)
+find_package(ZLIB REQUIRED)  # the embedded shaders are one zlib stream (runtime/shader_registry.h)
+target_link_libraries(vge_runtime PUBLIC Vulkan::Vulkan nlohmann_json::nlohmann_json PRIVATE vge_shaders ZLIB::ZLIB)

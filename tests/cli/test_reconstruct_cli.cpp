@@ -173,3 +173,47 @@ TEST(ValidationCli, AnyValidationMessageMakesTheRunFail) {
 
 }  // namespace
 }  // namespace vge::test
+
+namespace vge::test {
+namespace {
+
+// The benches' CPU reference is OpenBLAS opened at run time (cli/bench_reference.h): with it a
+// bench prints the ratio against it; without it (VGGT_EDGE_OPENBLAS naming no library, as on a
+// machine without OpenBLAS) the kernel's answer is still checked, nothing is timed, and the
+// output says why instead of comparing with a slower reference.
+TEST(BenchCli, TheCpuReferenceIsOpenBlasOrNoneNeverASlowerOne) {
+  ScratchDir tmp;
+  const std::string gemm = "bench gemm --m 37 --n 29 --k 51 --repeat 1 --json";
+  const auto with = run_cli(tmp, gemm);
+  ASSERT_EQ(with.rc, 0) << with.err;
+  const auto j = nlohmann::json::parse(with.out);
+  if (j["reference"].get<std::string>().rfind("openblas sgemm (OpenBLAS ", 0) == 0) {
+    EXPECT_GT(j["reference_gflops"].get<double>(), 0);
+    EXPECT_GT(j["ratio"].get<double>(), 0);
+  } else {
+    ADD_FAILURE() << "this machine's OpenBLAS was not found (the build installs libopenblas0): " << j["reference"];
+  }
+  EXPECT_LT(j["max_rel_err"].get<double>(), 1e-5);
+
+  const std::string none = "VGGT_EDGE_OPENBLAS=" + (tmp / "no-libopenblas.so").string();
+  const auto without = run_cli(tmp, gemm, none);
+  ASSERT_EQ(without.rc, 0) << without.err;
+  const auto k = nlohmann::json::parse(without.out);
+  EXPECT_EQ(k["reference"].get<std::string>().rfind("none: OpenBLAS not found (tried " + (tmp / "no-libopenblas.so").string(), 0), 0u)
+      << k["reference"];
+  EXPECT_TRUE(k["reference_gflops"].is_null());
+  EXPECT_TRUE(k["ratio"].is_null());
+  EXPECT_LT(k["max_rel_err"].get<double>(), 1e-5);  // still checked, against Eigen
+
+  for (const std::string bench : {"bench attention --tokens 19 --heads 2 --dim 8 --repeat 1",
+                                  "bench conv --frames 1 --h 9 --w 7 --c 5 --oc 6 --repeat 1"}) {
+    const auto text = run_cli(tmp, bench, none);
+    ASSERT_EQ(text.rc, 0) << bench << "\n" << text.err;
+    EXPECT_NE(text.out.find("cpu ref: not timed: OpenBLAS not found"), std::string::npos) << text.out;
+    EXPECT_EQ(text.out.find("ratio"), std::string::npos) << text.out;
+    EXPECT_NE(text.out.find("max rel err"), std::string::npos) << text.out;
+  }
+}
+
+}  // namespace
+}  // namespace vge::test

@@ -41,8 +41,11 @@ model::VggtOutputs run_case() {
   Context& ctx = context();
   io::SafetensorsFile inputs(kCase + "inputs.safetensors");
   model::Weights weights(ctx, tiny_a().weights);
-  const auto img = inputs.to_f32("images");
-  Tensor images = Tensor::from_host(ctx, inputs.info("images").shape, img.data(), "images");
+  // Stored as uint8 (the images are uint8-valued): the official float32 inputs are exactly k / 255.
+  const auto u8 = inputs.data("images_u8");
+  std::vector<float> img(u8.size());
+  for (size_t i = 0; i < u8.size(); ++i) img[i] = float(double(std::to_integer<int>(u8[i])) / 255.0);
+  Tensor images = Tensor::from_host(ctx, inputs.info("images_u8").shape, img.data(), "images");
   model::HeadSet heads = model::HeadSet::all();
   heads.track = false;
   Recorder rec(ctx);

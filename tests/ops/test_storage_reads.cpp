@@ -37,7 +37,10 @@ class StorageReads : public ::testing::Test {
     ASSERT_FALSE(ctx_->caps().texel_f16);
     ctx_->set_kernel_observer([this](const KernelSpec& s) { built_.insert(s.shader); });
   }
-  void TearDown() override { EXPECT_EQ(ctx_->validation_messages(), 0) << "validation messages under the profile"; }
+  void TearDown() override {
+    if (!ctx_) return;  // SetUp failed (and said why)
+    EXPECT_EQ(ctx_->validation_messages(), 0) << "validation messages under the profile";
+  }
   bool built(const std::string& shader) const { return built_.count(shader) > 0; }
   std::unique_ptr<Context> ctx_;
   std::set<std::string> built_;

@@ -1,6 +1,7 @@
 # Source from bash to run the bundle's programs on a machine with nothing of ours installed:
 #   source vggt-edge-*/env.sh && vggt-edge info
-# Sets VK_LAYER_PATH (the bundled Khronos validation layer, for VGGT_EDGE_VALIDATE=1), puts bin/ on
+# Sets VK_LAYER_PATH (the bundled Khronos validation layer, for VGGT_EDGE_VALIDATE=1; unpacked on
+# first use, see vge_validation_layer), puts bin/ on
 # PATH, adds the bundled GCC runtime to LD_LIBRARY_PATH where the machine's is too old, and, unless VK_ICD_FILENAMES / VK_DRIVER_FILES is already set, chooses the machine's Vulkan
 # driver: the bundled loader (lib/libvulkan.so.1) searches the standard folders itself, but a
 # machine with only the NVIDIA driver may have its manifest elsewhere or none at all. The search:
@@ -18,8 +19,36 @@
 
 VGE_BUNDLE="$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)"
 export VGE_BUNDLE
-export VK_LAYER_PATH="$VGE_BUNDLE/share/vulkan/explicit_layer.d${VK_LAYER_PATH:+:$VK_LAYER_PATH}"
 export PATH="$VGE_BUNDLE/bin:$PATH"
+
+# The validation layer travels gzipped (lib/libVkLayer_khronos_validation.so.gz, a third of its
+# size) and is unpacked once per machine into VGE_LAYER_DIR (default: a folder named after the
+# archive's checksum under ${XDG_CACHE_HOME:-$HOME/.cache}/vggt-edge/, or a temporary folder where
+# that is not writable), with its manifest; VK_LAYER_PATH points there. Written through temporary
+# names and renamed, so a run beside another, or one interrupted, never sees half a library.
+vge_validation_layer() {
+  local gz="$VGE_BUNDLE/lib/libVkLayer_khronos_validation.so.gz"
+  local manifest="$VGE_BUNDLE/share/vulkan/VkLayer_khronos_validation.json.in" dir lib
+  VGE_LAYER_NOTE="no validation layer in the bundle"
+  [[ -f "$gz" && -f "$manifest" ]] || return 0
+  dir="${VGE_LAYER_DIR:-${XDG_CACHE_HOME:-${HOME:-/nonexistent}/.cache}/vggt-edge/validation-layer-$(cksum <"$gz" | cut -d' ' -f1)}"
+  if [[ ! -f "$dir/VkLayer_khronos_validation.json" ]]; then
+    if ! mkdir -p "$dir" 2>/dev/null || [[ ! -w "$dir" ]]; then
+      dir="$(mktemp -d "${TMPDIR:-/tmp}/vggt-edge-layer.XXXXXX")" || { VGE_LAYER_NOTE="nowhere to unpack it"; return 0; }
+    fi
+    lib="$dir/libVkLayer_khronos_validation.so"
+    if ! { gzip -dc "$gz" >"$lib.tmp.$$" && mv -f "$lib.tmp.$$" "$lib" &&
+           sed "s|@LIBRARY_PATH@|$lib|" "$manifest" >"$dir/manifest.tmp.$$" &&
+           mv -f "$dir/manifest.tmp.$$" "$dir/VkLayer_khronos_validation.json"; }; then
+      rm -f "$lib.tmp.$$" "$dir/manifest.tmp.$$"
+      VGE_LAYER_NOTE="could not unpack $gz into $dir"
+      return 0
+    fi
+  fi
+  export VK_LAYER_PATH="$dir${VK_LAYER_PATH:+:$VK_LAYER_PATH}"
+  VGE_LAYER_NOTE="the bundle's, unpacked in $dir"
+}
+vge_validation_layer
 
 vge_default_lib_dirs=(/lib/x86_64-linux-gnu /usr/lib/x86_64-linux-gnu /lib64 /usr/lib64 /lib /usr/lib)
 

@@ -107,7 +107,7 @@ step() {
   return $rc
 }
 # The first value of "KEY" in a JSON file (numbers as written, strings without quotes).
-jfield() { grep -o -m 1 "\"$2\""': *\("[^"]*"\|[-0-9.e+]*\|true\|false\)' "$1" 2>/dev/null | head -n 1 | sed 's/^[^:]*: *//; s/"//g'; }
+jfield() { grep -o -m 1 "\"$2\""': *\("[^"]*"\|[-0-9.e+]*\|true\|false\|null\)' "$1" 2>/dev/null | head -n 1 | sed 's/^[^:]*: *//; s/"//g'; }
 # A few figures per step for its summary line, from what the step wrote.
 step_note() {
   local j="$out_dir/$1.json"
@@ -115,8 +115,9 @@ step_note() {
     test_*) grep -E '^\[  (PASSED|SKIPPED|FAILED) +\]' "$out_dir/$1.log" | tr -s ' \n' ' ' ;;
     info) echo "$(jfield "$out_dir/info.json" name), $(jfield "$out_dir/info.json" driver_info), coopmat $(jfield "$out_dir/info.json" cooperative_matrix)" ;;
     selfcheck) echo "$(grep -o '"ok": true' "$j" | wc -l) checks ok, $(grep -o '"ok": false' "$j" | wc -l) not" ;;
-    bench_gemm_*) echo "kernel $(jfield "$j" kernel), $(jfield "$j" gpu_gflops) GFLOP/s on the GPU, OpenBLAS $(jfield "$j" openblas_gflops), max rel err $(jfield "$j" max_rel_err)" ;;
-    bench_attention_*) echo "$(jfield "$j" gflops) GFLOP/s, $(jfield "$j" gpu_ms) ms, CPU reference $(jfield "$j" reference_ms) ms, max rel err $(jfield "$j" max_rel_err)" ;;
+    # The CPU reference: OpenBLAS's figure, or "null" and why where the machine has no OpenBLAS.
+    bench_gemm_*) echo "kernel $(jfield "$j" kernel), $(jfield "$j" gpu_gflops) GFLOP/s on the GPU, OpenBLAS $(jfield "$j" openblas_gflops || true) GFLOP/s ($(jfield "$j" reference | cut -c 1-60)), max rel err $(jfield "$j" max_rel_err)" ;;
+    bench_attention_*) echo "$(jfield "$j" gflops) GFLOP/s, $(jfield "$j" gpu_ms) ms, CPU reference $(jfield "$j" reference_ms) ms ($(jfield "$j" reference_blas | cut -c 1-40)), max rel err $(jfield "$j" max_rel_err)" ;;
     bench_model_*) echo "$(jfield "$j" seconds) s, peak device $(jfield "$j" peak_device_bytes) B, weights streamed: $(jfield "$j" weights_streamed)" ;;
     profile) grep -m 1 -E '^ *roof' "$out_dir/profile.log" | cut -c 1-120 ;;
     *) ;;
@@ -147,14 +148,17 @@ if vge_find_icd; then icd_ok=1; else icd_ok=0; fi
 {
   echo "driver: $VGE_ICD_NOTE"
   echo "VK_ICD_FILENAMES=${VK_ICD_FILENAMES:-}"
-  echo "VK_LAYER_PATH=$VK_LAYER_PATH"
+  echo "validation layer: ${VGE_LAYER_NOTE:-?}"
+  echo "VK_LAYER_PATH=${VK_LAYER_PATH:-}"
   echo "GCC runtime: ${VGE_GCC_RUNTIME_NOTE:-?}"
   echo "LD_LIBRARY_PATH=${LD_LIBRARY_PATH:-}"
   for j in ${VK_ICD_FILENAMES//:/ }; do echo "--- $j"; cat "$j"; done
 } >"$out_dir/icd.txt" 2>&1
 say "Vulkan driver: $VGE_ICD_NOTE"
 # The libraries resolve and a driver was found (no time limit: ldd and a file test).
-ldd "$here"/bin/* "$here"/lib/*.so* "$here"/lib/gcc-runtime/*.so* >"$out_dir/ldd.txt" 2>&1
+layer_lib="$(sed -n 's|.*"library_path": *"\([^"]*\)".*|\1|p' "${VK_LAYER_PATH%%:*}/VkLayer_khronos_validation.json" 2>/dev/null)"
+ldd "$here"/bin/* "$here"/lib/*.so.[0-9]* "$here"/lib/gcc-runtime/*.so* ${layer_lib:+"$layer_lib"} \
+  >"$out_dir/ldd.txt" 2>&1
 if grep -q "not found" "$out_dir/ldd.txt"; then
   record environment FAIL 1 0 "libraries not found: $(grep "not found" "$out_dir/ldd.txt" | sort -u | tr -s ' \t\n' ' ')"
 elif ((icd_ok == 0)); then

@@ -7,8 +7,11 @@
 #               RUNPATH $ORIGIN/../lib)
 #   lib/        every shared library they and the validation layer need except glibc's, under its
 #               SONAME (no symlinks: the device tool does not carry them), RUNPATH $ORIGIN; the
-#               Vulkan loader libvulkan.so.1 and the Khronos validation layer among them
-#   share/vulkan/explicit_layer.d/   the layer's manifest, library_path relative to it
+#               Vulkan loader libvulkan.so.1 among them, and the Khronos validation layer gzipped
+#               (libVkLayer_khronos_validation.so.gz: 21 MiB -> 6.5 MiB; env.sh unpacks it once
+#               per machine, see there)
+#   share/vulkan/VkLayer_khronos_validation.json.in   the layer's manifest, its library_path
+#               @LIBRARY_PATH@ (env.sh writes the path it unpacked the layer to)
 #   share/vggt-edge/tests/data/      the fixtures the test binaries read (tests/support/test_data.h
 #                                    finds them there)
 #   env.sh      source it: VK_LAYER_PATH, and a Vulkan driver found on the machine (VK_ICD_FILENAMES)
@@ -27,6 +30,7 @@ build="${VGGT_EDGE_BUNDLE_BUILD_DIR:-$root/build-bundle}"
 jobs="${VGGT_EDGE_JOBS:-$(nproc)}"
 # The carried tarball must stay under the device tool's 64 MiB carry limit with room to spare.
 max_tarball_mib=50
+max_folder_mib=50  # what a GPU box or device is asked to hold
 log() { printf '[bundle] %s\n' "$*" >&2; }
 
 for tool in patchelf strip ldd; do
@@ -54,7 +58,7 @@ out="$dist/$name"
 stage="$out.partial-$$"
 rm -rf "$stage"
 trap 'rm -rf "$stage"' EXIT
-mkdir -p "$stage"/{bin,lib,licenses,share/vulkan/explicit_layer.d,share/vggt-edge/tests/data}
+mkdir -p "$stage"/{bin,lib,licenses,share/vulkan,share/vggt-edge/tests/data}
 
 cp "$build/vggt-edge" "$build/tools/make_random_checkpoint" "$build/tests/test_ops" "$build/tests/test_model_forward" \
   "$stage/bin/"
@@ -62,9 +66,10 @@ layer_src=/usr/lib/x86_64-linux-gnu/libVkLayer_khronos_validation.so
 layer_json=/usr/share/vulkan/explicit_layer.d/VkLayer_khronos_validation.json
 [[ -f "$layer_src" && -f "$layer_json" ]] || { log "no validation layer here (apt-get install vulkan-validationlayers)"; exit 1; }
 cp "$layer_src" "$stage/lib/"
-# Relative to the manifest: the loader resolves a library_path with a slash from the manifest's folder.
-sed 's|"library_path": *"[^"]*"|"library_path": "../../../lib/libVkLayer_khronos_validation.so"|' "$layer_json" \
-  >"$stage/share/vulkan/explicit_layer.d/VkLayer_khronos_validation.json"
+# env.sh fills in where it unpacked the layer (an absolute path: the loader resolves a relative one
+# from the manifest's folder, which is not the bundle's).
+sed 's|"library_path": *"[^"]*"|"library_path": "@LIBRARY_PATH@"|' "$layer_json" \
+  >"$stage/share/vulkan/VkLayer_khronos_validation.json.in"
 
 # Every library ldd resolves for the programs and the layer, glibc's own excepted (the machine's
 # glibc must be the one its dynamic loader belongs to).
@@ -98,15 +103,19 @@ strip "$stage"/bin/*
 strip --strip-unneeded "$stage"/lib/*.so* "$stage"/lib/gcc-runtime/*.so*
 patchelf --set-rpath '$ORIGIN/../lib' "$stage"/bin/*
 for l in "$stage"/lib/*.so* "$stage"/lib/gcc-runtime/*.so*; do patchelf --set-rpath '$ORIGIN' "$l"; done
+# The validation layer is the bundle's largest file and is only read by validated runs: stored
+# gzipped (gzip is on every Linux), after ldd, strip and patchelf above have seen it.
+gzip -9 -n "$stage/lib/libVkLayer_khronos_validation.so"
 # The newest GCC runtime symbol versions the programs and libraries use: env.sh checks the
 # machine's libstdc++ / libgcc_s for them.
-objdump -T "$stage"/bin/* "$stage"/lib/*.so* 2>/dev/null | grep -o 'GLIBCXX_[0-9.]*' | sort -uV | tail -n 1 \
+objdump -T "$stage"/bin/* "$stage"/lib/*.so.[0-9]* "$layer_src" 2>/dev/null | grep -o 'GLIBCXX_[0-9.]*' | sort -uV | tail -n 1 \
   >"$stage/lib/gcc-runtime/needs-libstdc++"
-objdump -T "$stage"/bin/* "$stage"/lib/*.so* 2>/dev/null | grep -o 'GCC_[0-9.]*' | sort -uV | tail -n 1 \
+objdump -T "$stage"/bin/* "$stage"/lib/*.so.[0-9]* "$layer_src" 2>/dev/null | grep -o 'GCC_[0-9.]*' | sort -uV | tail -n 1 \
   >"$stage/lib/gcc-runtime/needs-libgcc_s"
 
-# The fixtures the two test binaries read (tests/model/tiny_a_fixture.h, test_forward_real_grid.cpp).
-cp -r "$root/tests/data/golden" "$stage/share/vggt-edge/tests/data/"
+# The fixtures the two test binaries read (tests/model/tiny_a_fixture.h, test_forward_real_grid.cpp;
+# test_storage_reads.cpp's device profile).
+cp -r "$root/tests/data/golden" "$root/tests/data/device_profiles" "$stage/share/vggt-edge/tests/data/"
 
 cp "$root/tools/bundle/gpu-check.sh" "$root/tools/bundle/env.sh" "$stage/"
 chmod +x "$stage/gpu-check.sh"
@@ -118,7 +127,7 @@ cp "$ocv_prefix/share/licenses/opencv4/LICENSE" "$stage/licenses/opencv-4.6.0.LI
 {
   echo "vggt-edge $version bundle ($(uname -m)), revision $(git -C "$root" describe --always --dirty --abbrev=10 2>/dev/null || echo unknown)"
   echo "built $(date -u +%Y-%m-%dT%H:%M:%SZ) on $(. /etc/os-release && echo "$PRETTY_NAME"), glibc $(ldd --version | head -n 1 | awk '{print $NF}')"
-  echo "needs glibc >= $(objdump -T "$stage"/bin/* "$stage"/lib/*.so* 2>/dev/null | grep -o 'GLIBC_[0-9.]*' | sort -uV | tail -n 1 | cut -d_ -f2)," \
+  echo "needs glibc >= $(objdump -T "$stage"/bin/* "$stage"/lib/*.so.[0-9]* "$layer_src" 2>/dev/null | grep -o 'GLIBC_[0-9.]*' | sort -uV | tail -n 1 | cut -d_ -f2)," \
     "and a libstdc++ with $(cat "$stage/lib/gcc-runtime/needs-libstdc++") or glibc >= $(objdump -T "$stage"/lib/gcc-runtime/*.so* | grep -o 'GLIBC_[0-9.]*' | sort -uV | tail -n 1 | cut -d_ -f2) for the bundled one (lib/gcc-runtime/)"
   echo "OpenCV: 4.6.0 static, core imgproc imgcodecs (PNG, JPEG, PXM, PFM) videoio (Motion-JPEG .avi only: no FFmpeg)"
   echo
@@ -127,7 +136,7 @@ cp "$ocv_prefix/share/licenses/opencv4/LICENSE" "$stage/licenses/opencv-4.6.0.LI
     [[ -e "$stage/lib/gcc-runtime/${lib#lib/}" ]] && lib="lib/gcc-runtime/${lib#lib/}"
     printf '%s\t%s\t%s %s\n' "$lib" "$from" "$pkg" "$(dpkg-query -W -f='${Version}' "$pkg" 2>/dev/null || true)"
   done
-  printf 'lib/libVkLayer_khronos_validation.so\t%s\tvulkan-validationlayers %s\n' "$layer_src" \
+  printf 'lib/libVkLayer_khronos_validation.so.gz\t%s\tvulkan-validationlayers %s\n' "$layer_src" \
     "$(dpkg-query -W -f='${Version}' vulkan-validationlayers)"
 } >"$stage/MANIFEST.txt"
 rm "$stage/.libs"
@@ -141,8 +150,11 @@ mib() { awk -v b="$1" 'BEGIN { printf "%.1f MiB", b / 1048576 }'; }
 dir_bytes="$(du -sb "$out" | cut -f1)"
 tar_bytes="$(stat -c %s "$out.tar.gz")"
 echo "$out: $(mib "$dir_bytes") ($(find "$out" -type f | wc -l) files)"
-echo "  bin $(mib "$(du -sb "$out/bin" | cut -f1)"), lib $(mib "$(du -sb "$out/lib" | cut -f1)") (validation layer $(mib "$(stat -c %s "$out/lib/libVkLayer_khronos_validation.so")")), fixtures $(mib "$(du -sb "$out/share/vggt-edge" | cut -f1)")"
+echo "  bin $(mib "$(du -sb "$out/bin" | cut -f1)"), lib $(mib "$(du -sb "$out/lib" | cut -f1)") (validation layer gzipped $(mib "$(stat -c %s "$out/lib/libVkLayer_khronos_validation.so.gz")")), fixtures $(mib "$(du -sb "$out/share/vggt-edge" | cut -f1)")"
 echo "$out.tar.gz: $(mib "$tar_bytes")"
+if ((dir_bytes > max_folder_mib * 1048576)); then
+  log "the folder is over $max_folder_mib MiB"; exit 1
+fi
 if ((tar_bytes > max_tarball_mib * 1048576)); then
   log "the tarball is over $max_tarball_mib MiB"; exit 1
 fi

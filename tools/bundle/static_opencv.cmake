@@ -39,3 +39,7 @@ function(vge_link_static_opencv)
 endfunction()
 
 cmake_language(DEFER DIRECTORY "${CMAKE_SOURCE_DIR}" CALL vge_link_static_opencv)
+
+# OpenCV's objects are compiled one function per section: the linker drops what the programs never
+# call (most of core and imgproc), which keeps the bundle inside its size limit.
+add_link_options(LINKER:--gc-sections)

@@ -300,7 +300,12 @@ def main():
     os.makedirs(a.out, exist_ok=True)
     meta = {"fixture": os.path.basename(os.path.normpath(a.out)), "config": "../tiny-a/config.json",
             "weights": "../tiny-a/weights.safetensors"}
-    save_file({"images": images}, os.path.join(a.out, "inputs.safetensors"), metadata=meta)
+    # uint8 on disk (a quarter of the bytes; the bundle carries this file): exactly the float32 images.
+    images_u8 = np.round(images_np.astype(np.float64) * 255.0).astype(np.uint8)
+    assert ((images_u8.astype(np.float64) / 255.0).astype(np.float32) == images_np).all()
+    save_file({"images_u8": images_u8}, os.path.join(a.out, "inputs.safetensors"),
+              metadata={**meta, "images_u8": "the images as uint8: images = images_u8 / 255 "
+                        "(float64 division, cast to float32)"})
     save_file(outs, os.path.join(a.out, "outputs.safetensors"), metadata=meta)
     sizes = {n: os.path.getsize(os.path.join(a.out, n)) for n in ("inputs.safetensors", "outputs.safetensors")}
     if sizes["outputs.safetensors"] > 12 * 1024 * 1024:
@@ -372,7 +377,8 @@ def write_readme(path, cfg, S, H, W, a, s, outs, nparams):
              + (f", import shims for {', '.join(s['shims'])}" if s["shims"] else "") + ".\n")
     L.append("## inputs.safetensors\n")
     L.append("| name | shape | dtype | meaning |\n|---|---|---|---|")
-    L.append(f"| `images` | [{S}, 3, {H}, {W}] | float32 | [S,3,H,W] in [0,1] (uint8/255 values); the model adds "
+    L.append(f"| `images_u8` | [{S}, 3, {H}, {W}] | uint8 | the images [S,3,H,W] times 255: the model's float32 input is "
+             "`images_u8 / 255` (float64 division, cast to float32; exact, the images are uint8-valued); the model adds "
              "the batch dim and normalises with ImageNet mean/std inside the aggregator |")
     L.append(f"\nSize: {s['sizes']['inputs.safetensors']} bytes.\n")
     L.append("## outputs.safetensors\n")
