@@ -107,11 +107,20 @@ ReconstructResult run_stages(const ReconstructOptions& o, const ReconstructCallb
   Context& ctx = ctx_in ? *ctx_in : *owned;
   clock.end(cfg.name + " checkpoint ok, device " + ctx.caps().name);
 
+  // New pipelines are compiled at first use (seconds each on lavapipe): say so while it happens,
+  // from the selection's embedding and k-center kernels on.
+  FirstRunShaders first_run(ctx);
+  auto compiling = [&] {
+    const int n = first_run.new_kernels();
+    return n ? " (first run on this machine: compiling " + std::to_string(n) + " shaders as they are first used)"
+             : std::string();
+  };
+
   clock.begin("select");
   FrameChoiceOptions fo = o.frames;
   fo.input = o.input;
   const auto progress_select = [&](int64_t n) {
-    if (cb.progress) cb.progress("select", "embedded " + std::to_string(n) + " frames");
+    if (cb.progress) cb.progress("select", "embedded " + std::to_string(n) + " frames" + compiling());
   };
   const FrameChoice choice = choose_frames(fo, &ctx, stage_dir / "images", progress_select, warn);
   clock.end(std::to_string(choice.frames.size()) + " of " + std::to_string(choice.n) + " frames (" + o.frames.strategy + ")");
@@ -130,13 +139,6 @@ ReconstructResult run_stages(const ReconstructOptions& o, const ReconstructCallb
   clock.end(std::to_string(batch.S) + " x " + std::to_string(batch.W) + "x" + std::to_string(batch.H));
 
   clock.begin("inference");
-  // New pipelines are compiled at first use (seconds each on lavapipe): say so while it happens.
-  FirstRunShaders first_run(ctx);
-  auto compiling = [&] {
-    const int n = first_run.new_kernels();
-    return n ? " (first run on this machine: compiling " + std::to_string(n) + " shaders as they are first used)"
-             : std::string();
-  };
   model::VggtOutputs out;
   bool streamed = false;
   model::ResidencyDecision residency;
