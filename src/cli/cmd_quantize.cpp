@@ -17,6 +17,8 @@
 #include <filesystem>
 #include <iostream>
 #include <memory>
+#include <optional>
+#include <sstream>
 #include <nlohmann/json.hpp>
 
 #include "cli/commands.h"
@@ -47,6 +49,7 @@ struct QuantizeArgs {
   bool measure_sensitivity = false;
   std::string calibration, sensitivity;  // empty: the shipped frames; <weights>.sensitivity.json
   int64_t calibration_frames = 2, blocks_per_group = 4;
+  std::string groups;  // --groups: re-measure only these (comma-separated name pieces) into the existing table
   int calibration_size = 224;
   double budget_gb = 0;
 };
@@ -99,8 +102,17 @@ void run_measure_sensitivity(const QuantizeArgs& a) {
     if (show) std::fprintf(stderr, "[%zu/%zu] %s\n", done, total, what.c_str());
   };
   const fs::path out = a.sensitivity.empty() ? quant::sensitivity_path(a.weights) : fs::path(a.sensitivity);
+  std::optional<quant::SensitivityTable> existing;
+  if (!a.groups.empty()) {
+    std::stringstream list(a.groups);
+    for (std::string g; std::getline(list, g, ',');)
+      if (!g.empty()) s.only.push_back(g);
+    if (s.only.empty()) throw UsageError("--groups '" + a.groups + "': no group names");
+    existing = quant::read_sensitivity(out, a.weights);  // the table the groups are merged into
+    s.update = &*existing;
+  }
   const quant::SensitivityTable t = pipeline::measure_sensitivity(s);
-  quant::write_sensitivity(t, out, a.overwrite);
+  quant::write_sensitivity(t, out, a.overwrite || existing.has_value());
   if (a.json) {
     std::cout << nlohmann::ordered_json{{"table", out.string()}, {"groups", t.groups.size()},
                                         {"calibration", t.calibration}, {"seconds", t.seconds}}
@@ -195,6 +207,7 @@ void measure_device_bytes(const QuantizeArgs& a) {
 }
 
 void run_quantize(QuantizeArgs a) {
+  if (!a.groups.empty() && !a.measure_sensitivity) throw UsageError("--groups goes with --measure-sensitivity");
   if (a.measure_sensitivity) {
     run_measure_sensitivity(a);
     return;
@@ -306,6 +319,9 @@ void add_quantize_command(CLI::App& app) {
       ->check(CLI::Range(1, 64));
   c->add_option("--calibration-size", a->calibration_size, "--measure-sensitivity: image size (default 224)")
       ->check(CLI::Range(28, 1036));
+  c->add_option("--groups", a->groups,
+                "--measure-sensitivity: re-measure only the groups whose names contain one of these (comma-separated, "
+                "e.g. camera_head at --calibration-size 518) and merge them into the existing table");
   c->add_option("--blocks-per-group", a->blocks_per_group,
                 "--measure-sensitivity: stack blocks measured together (default 4; 1: every block alone)")
       ->check(CLI::Range(1, 64));

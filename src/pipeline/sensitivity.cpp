@@ -1,5 +1,6 @@
 #include "pipeline/sensitivity.h"
 
+#include <algorithm>
 #include <chrono>
 #include <set>
 
@@ -15,6 +16,22 @@ namespace {
 quant::OutputError output_error(const std::vector<float>& got, const std::vector<float>& want) {
   const eval::OutputAgreement a = eval::agreement(got, want);
   return {a.corr, a.rel_rmse};
+}
+
+// The outputs a group can move: a head's weights only that head's; everything else (the DINO
+// encoder, the aggregator) all three.
+model::HeadSet heads_moved_by(const std::string& group) {
+  model::HeadSet h = model::HeadSet::none();
+  if (group.starts_with("camera_head")) h.camera = true;
+  else if (group.starts_with("depth_head")) h.depth = true;
+  else if (group.starts_with("point_head")) h.point = true;
+  else h.camera = h.depth = h.point = true;
+  return h;
+}
+
+bool selected(const std::string& group, const std::vector<std::string>& only) {
+  if (only.empty()) return true;
+  return std::any_of(only.begin(), only.end(), [&](const std::string& o) { return group.find(o) != std::string::npos; });
 }
 
 }  // namespace
@@ -44,14 +61,27 @@ quant::SensitivityTable measure_sensitivity(const SensitivityOptions& o) {
   t.int8_mean = o.quant.int8_mean;
   t.int4_offset = o.quant.int4_offset;
   t.groups = quant::sensitivity_groups(source, o.quant, o.blocks_per_group);
+  if (!o.only.empty()) {
+    if (!o.update) throw UsageError("--groups: re-measuring some groups needs the table they go into");
+    if (o.update->checkpoint_bytes != t.checkpoint_bytes || o.update->groups.size() != t.groups.size())
+      throw Error("--groups: the existing table was measured on another checkpoint or grouping (--blocks-per-group): "
+                  "measure every group again");
+    for (size_t i = 0; i < t.groups.size(); ++i)
+      if (o.update->groups[i].name != t.groups[i].name)
+        throw Error("--groups: the existing table's groups differ (" + o.update->groups[i].name + " vs " +
+                    t.groups[i].name + "): measure every group again");
+    bool any = false;
+    for (const auto& g : t.groups) any = any || (selected(g.name, o.only) && !g.name.starts_with("track_head"));
+    if (!any) throw UsageError("--groups: no group of the table matches");
+  }
 
   Context ctx;
   size_t measured_groups = 0;
-  for (const auto& g : t.groups) measured_groups += !g.name.starts_with("track_head");
+  for (const auto& g : t.groups) measured_groups += !g.name.starts_with("track_head") && selected(g.name, o.only);
   const size_t total = 1 + measured_groups * o.precisions.size();
   size_t done = 0;
   // One forward with `precision` for the weights of `group` (none: the fp32 reference).
-  auto forward = [&](const quant::SensitivityGroup* group, quant::Scheme precision) {
+  auto forward = [&](const quant::SensitivityGroup* group, quant::Scheme precision, const model::HeadSet& run) {
     model::Weights w(ctx, ck.file);
     if (group) {
       const std::set<std::string> names(group->tensors.begin(), group->tensors.end());
@@ -62,21 +92,42 @@ quant::SensitivityTable measure_sensitivity(const SensitivityOptions& o) {
           },
           o.quant);
     }
-    model::VggtOutputs out = run_vggt(w, ck.cfg, heads, batch);
+    model::VggtOutputs out = run_vggt(w, ck.cfg, run, batch);
     if (o.progress)
       o.progress(++done, total, group ? group->name + " " + quant::scheme_name(precision) : std::string("fp32"));
     return out;
   };
-  const model::VggtOutputs ref = forward(nullptr, quant::Scheme::Int8);
-  for (auto& g : t.groups)
-    for (quant::Scheme p : o.precisions) {
-      if (g.name.starts_with("track_head")) continue;
-      const model::VggtOutputs q = forward(&g, p);
-      g.measured[p] = {output_error(q.depth, ref.depth), output_error(q.world_points, ref.world_points),
-                       output_error(q.pose_enc, ref.pose_enc)};
+  model::HeadSet needed = model::HeadSet::none();  // the reference: every head a measured group moves
+  for (const auto& g : t.groups)
+    if (selected(g.name, o.only) && !g.name.starts_with("track_head")) {
+      const model::HeadSet h = heads_moved_by(g.name);
+      needed.camera |= h.camera, needed.depth |= h.depth, needed.point |= h.point;
     }
+  const model::VggtOutputs ref = forward(nullptr, quant::Scheme::Int8, needed);
+  // An output the group's forward did not compute did not move.
+  auto error_of = [](const std::vector<float>& got, const std::vector<float>& want, bool ran) {
+    return ran ? output_error(got, want) : quant::OutputError{};
+  };
+  for (auto& g : t.groups) {
+    if (g.name.starts_with("track_head") || !selected(g.name, o.only)) continue;
+    const model::HeadSet run = heads_moved_by(g.name);
+    for (quant::Scheme p : o.precisions) {
+      const model::VggtOutputs q = forward(&g, p, run);
+      g.measured[p] = {error_of(q.depth, ref.depth, run.depth), error_of(q.world_points, ref.world_points, run.point),
+                       error_of(q.pose_enc, ref.pose_enc, run.camera)};
+    }
+  }
   t.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  return t;
+  if (o.only.empty()) return t;
+  // Merge: the re-measured groups, with their calibration, into the existing table.
+  quant::SensitivityTable merged = *o.update;
+  for (size_t i = 0; i < t.groups.size(); ++i)
+    if (selected(t.groups[i].name, o.only) && !t.groups[i].name.starts_with("track_head")) {
+      merged.groups[i].measured = t.groups[i].measured;
+      merged.groups[i].calibration = t.calibration;
+    }
+  merged.seconds += t.seconds;
+  return merged;
 }
 
 }  // namespace vge::pipeline

@@ -46,7 +46,9 @@ void write_sensitivity(const SensitivityTable& t, const std::filesystem::path& p
                                 {"depth", to_json(e.depth)},
                                 {"world_points", to_json(e.world_points)},
                                 {"pose_enc", to_json(e.pose_enc)}};
-    groups.push_back({{"group", g.name}, {"tensors", g.tensors}, {"measured", m}});
+    nlohmann::ordered_json gj{{"group", g.name}, {"tensors", g.tensors}, {"measured", m}};
+    if (!g.calibration.empty()) gj["calibration"] = g.calibration;
+    groups.push_back(std::move(gj));
   }
   const nlohmann::ordered_json j{{"format", kTableFormat},
                                  {"checkpoint", t.checkpoint},
@@ -84,6 +86,7 @@ SensitivityTable read_sensitivity(const std::filesystem::path& path, const std::
       SensitivityGroup sg;
       sg.name = g.at("group").get<std::string>();
       sg.tensors = g.at("tensors").get<std::vector<std::string>>();
+      sg.calibration = g.value("calibration", std::string());
       for (const auto& [k, v] : g.at("measured").items()) {
         Scheme s;
         if (!parse_scheme(k, s)) throw Error("group " + sg.name + ": unknown precision '" + k + "'");

@@ -41,6 +41,7 @@ struct SensitivityGroup {
   std::string name;                  // e.g. "aggregator.frame_blocks.4-7"
   std::vector<std::string> tensors;  // the weights in it (official names)
   std::map<Scheme, MeasuredError> measured;
+  std::string calibration;           // where it differs from the table's: re-measured with --groups
 };
 
 struct SensitivityTable {

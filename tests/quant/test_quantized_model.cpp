@@ -217,6 +217,71 @@ TEST(QuantizedModel, MeasuredSensitivityPlansAFileWithinItsBudget) {
                     {"world_points", {8e-3, 0.99995}}});
 }
 
+// A head's weights can move only that head's output: its forwards run that head alone and the
+// other outputs' errors are exactly zero. --groups re-measures some groups (here the camera head
+// at another size) into an existing table: those groups get the new measurements and record
+// their calibration, every other group keeps its own; a table of another grouping is refused.
+TEST(QuantizedModel, HeadGroupsMoveOnlyTheirOutputAndReMeasuredGroupsMergeIntoTheTable) {
+  pipeline::SensitivityOptions so;
+  so.weights = kDir + "weights.safetensors";
+  so.config = kDir + "config.json";
+  so.frames = {(vge::test::data_dir() / "frames/tum_fr3_office_160/rgb/1341847980.722988.jpg").string()};
+  so.target_size = 56;
+  so.blocks_per_group = 2;
+  so.quant.min_params = 0;
+  so.quant.group8 = 32;
+  so.precisions = {quant::Scheme::Int8Group};
+  const quant::SensitivityTable base = pipeline::measure_sensitivity(so);
+  auto group = [](const quant::SensitivityTable& t, const std::string& prefix) -> const quant::SensitivityGroup& {
+    for (const auto& g : t.groups)
+      if (g.name.starts_with(prefix)) return g;
+    throw Error("no group " + prefix);
+  };
+  const auto& depth = group(base, "depth_head.scratch").measured.at(quant::Scheme::Int8Group);
+  EXPECT_LT(depth.depth.corr, 1.0);
+  EXPECT_EQ(depth.pose_enc.corr, 1.0);
+  EXPECT_EQ(depth.world_points.rel_rmse, 0.0);
+  const auto& camera = group(base, "camera_head").measured.at(quant::Scheme::Int8Group);
+  EXPECT_LT(camera.pose_enc.corr, 1.0);
+  EXPECT_EQ(camera.depth.corr, 1.0);
+  const auto& frame = group(base, "aggregator.frame_blocks").measured.at(quant::Scheme::Int8Group);
+  EXPECT_LT(frame.pose_enc.corr, 1.0);
+  EXPECT_GT(frame.depth.rel_rmse, 0.0);
+  EXPECT_GT(frame.world_points.rel_rmse, 0.0);
+
+  pipeline::SensitivityOptions again = so;
+  again.target_size = 70;
+  again.only = {"camera_head"};
+  again.update = &base;
+  size_t forwards = 0, camera_groups = 0;
+  for (const auto& g : base.groups) camera_groups += g.name.starts_with("camera_head");
+  again.progress = [&](size_t done, size_t, const std::string&) { forwards = done; };
+  const quant::SensitivityTable merged = pipeline::measure_sensitivity(again);
+  EXPECT_EQ(forwards, 1 + camera_groups);
+  ASSERT_EQ(merged.groups.size(), base.groups.size());
+  for (size_t i = 0; i < merged.groups.size(); ++i) {
+    const auto& m = merged.groups[i];
+    const auto& b = base.groups[i];
+    if (m.name.starts_with("camera_head")) {
+      EXPECT_NE(m.calibration.find("70x"), std::string::npos) << m.name << ": " << m.calibration;
+      EXPECT_NE(m.measured.at(quant::Scheme::Int8Group).pose_enc.rel_rmse, b.measured.at(quant::Scheme::Int8Group).pose_enc.rel_rmse)
+          << m.name << ": measured again at another size";
+    } else {
+      EXPECT_TRUE(m.calibration.empty()) << m.name;
+      if (!b.measured.empty()) {
+        EXPECT_EQ(m.measured.at(quant::Scheme::Int8Group).score(), b.measured.at(quant::Scheme::Int8Group).score()) << m.name;
+      }
+    }
+  }
+  const fs::path table = temp("merged.sensitivity.json");
+  quant::write_sensitivity(merged, table, true);
+  EXPECT_EQ(quant::read_sensitivity(table, so.weights).groups.front().calibration, merged.groups.front().calibration);
+
+  pipeline::SensitivityOptions other = again;
+  other.blocks_per_group = 1;  // another grouping than the table's
+  EXPECT_THROW(pipeline::measure_sensitivity(other), Error);
+}
+
 TEST(QuantizedModel, PaperInt8ReconstructionMatchesFp32) {
   quant::PaperInt8Options o;
   o.min_params = 4096;
