@@ -14,6 +14,7 @@
 #include "io/atomic_file.h"
 #include "io/frames.h"
 #include "io/output_rule.h"
+#include "pipeline/first_run_shaders.h"
 #include "runtime/context.h"
 #include "select/contact_sheet.h"
 #include "select/embed_frames.h"
@@ -119,6 +120,7 @@ void run_select(const SelectArgs& a) {
 
   // Embeddings: from the file, or by embedding every frame of INPUT.
   select::Embeddings emb;
+  nlohmann::json shaders;  // the DINO encoder's first-run compilation (pipeline/first_run_shaders.h)
   const auto t_embed = std::chrono::steady_clock::now();
   if (!a.embeddings.empty()) {
     emb = select::read_embeddings(a.embeddings);
@@ -136,10 +138,21 @@ void run_select(const SelectArgs& a) {
                                 !a.embeddings_out.empty();
     auto embedder = select::make_embedder(uses_embedding ? eopt : select::EmbedderOptions{});
     const bool tty = !a.quiet && !a.json && isatty(2);
+    // The DINO encoder's pipelines compile on first use (minutes on lavapipe): say so meanwhile.
+    std::optional<pipeline::FirstRunShaders> first_run;
+    if (embedder->device()) first_run.emplace(*embedder->device());
     emb = select::embed_frames(*source, *embedder, [&](int64_t done) {
-      if (tty) std::fprintf(stderr, "\rembedding (%s): %lld frames", embedder->name().c_str(), (long long)done);
+      const int n = first_run ? first_run->new_kernels() : 0;
+      if (tty)
+        std::fprintf(stderr, "\rembedding (%s): %lld frames%s", embedder->name().c_str(), (long long)done,
+                     n ? (" (first run on this machine: compiling " + std::to_string(n) + " shaders)").c_str() : "");
     });
     if (tty) std::fprintf(stderr, "\n");
+    if (first_run) {
+      shaders = {{"new_on_this_machine", first_run->new_kernels()}, {"known", first_run->known_kernels()},
+                 {"log", first_run->log_path().string()}};
+      first_run->save();
+    }
   }
   const double embed_ms = ms_since(t_embed);
   if (!a.embeddings_out.empty()) select::write_embeddings(a.embeddings_out, emb, a.overwrite);
@@ -176,6 +189,7 @@ void run_select(const SelectArgs& a) {
       {"max_gap_frames", r.max_gap_frames},
       {"details", r.details},
       {"timings_ms", {{"embed", embed_ms}, {"select", select_ms}}},
+      {"shaders", shaders},
       {"warnings", warnings},
   };
 

@@ -187,12 +187,30 @@ AutoPlan choose_auto_plan(const SensitivityTable& t, const std::vector<io::Tenso
     size_t chosen = 0;
     int step = 0;  // the greedy step that last upgraded it (0: started there)
   };
+  // Each output's errors in units of its total with int8 everywhere (Σ over groups): the targets
+  // are per output, and a plain sum would spend the budget on the outputs with the largest errors
+  // while one with small ones (pose_enc, ~3× smaller here) stays the worst against its target.
+  double unit[3] = {0, 0, 0};
+  for (const auto& sg : t.groups) {
+    auto it = sg.measured.find(Scheme::Int8);
+    if (it == sg.measured.end()) it = sg.measured.find(Scheme::Int8Group);
+    if (it == sg.measured.end()) continue;
+    const MeasuredError& e = it->second;
+    unit[0] += std::max(0.0, 1 - e.depth.corr), unit[1] += std::max(0.0, 1 - e.world_points.corr);
+    unit[2] += std::max(0.0, 1 - e.pose_enc.corr);
+  }
+  auto normalised = [&](const MeasuredError& e) {
+    const double d[3] = {1 - e.depth.corr, 1 - e.world_points.corr, 1 - e.pose_enc.corr};
+    double s = 0;
+    for (int i = 0; i < 3; ++i) s += std::max(0.0, d[i]) / (unit[i] > 0 ? unit[i] : 1.0);
+    return s;
+  };
   std::vector<Group> groups;
   std::set<std::string> covered;
   for (const auto& sg : t.groups) {
     Group gr{&sg, {}, 0, 0};
     std::map<Scheme, double> scores;
-    for (const auto& [s, e] : sg.measured) scores[s] = e.score();
+    for (const auto& [s, e] : sg.measured) scores[s] = normalised(e);
     if (scores.empty()) scores[o.scheme] = 0.0;  // not measured (the track head): the scheme's default
     else if (!scores.count(Scheme::F16)) scores[Scheme::F16] = 0.0;
     for (const auto& [s, score] : scores) {
@@ -253,7 +271,7 @@ AutoPlan choose_auto_plan(const SensitivityTable& t, const std::vector<io::Tenso
       }
       continue;
     }
-    std::string why = "group " + g.g->name + ": measured score (sum of 1-corr) ";
+    std::string why = "group " + g.g->name + ": measured score (sum over the outputs of 1-corr, each in units of its int8-everywhere total) ";
     for (const auto& opt : g.options)
       why += std::string(scheme_name(opt.scheme)) + " " + score_text(opt.score) +
              (opt.scheme == Scheme::F16 && !g.g->measured.count(Scheme::F16) ? " (assumed)" : "") + ", ";

@@ -9,8 +9,10 @@
 // 1 − corr and relative RMSE of depth, world_points and pose_enc.
 //
 // The choice: a group's cost of precision p is score = Σ over the three outputs of (1 − corr),
-// the quantity the targets are stated in; for small, independent perturbations it adds up
-// across groups (1 − corr ≈ ½‖δ‖² / ‖x − x̄‖²). Every group starts at its smallest precision;
+// the quantity the targets are stated in, each output's term divided by that output's total
+// with int8 everywhere (Σ over the groups), so that no output is left the worst against its
+// target because its errors are small in absolute terms (pose_enc's are ~3× below depth's); for
+// small, independent perturbations 1 − corr adds up across groups (≈ ½‖δ‖² / ‖x − x̄‖²). Every group starts at its smallest precision;
 // then, while the file fits the budget, the upgrade with the largest score decrease per added
 // byte is taken (a greedy multiple-choice knapsack). fp16 is taken as score 0 unless measured
 // (its weight rounding, 2^-11, is ~100× below int8's). Each weight's `why` records its group's
@@ -75,7 +77,7 @@ uint64_t stored_bytes(const Shape& original, const std::string& name, Scheme p, 
 struct AutoPlan {
   std::map<std::string, TensorChoice> plan;  // every quantisable weight
   uint64_t tensor_bytes = 0;                 // the file's tensor bytes (the header comes on top)
-  double predicted_score = 0;                // Σ of the chosen groups' scores
+  double predicted_score = 0;                // Σ of the chosen groups' (normalised) scores
   std::map<Scheme, int64_t> params;          // parameters per precision
 };
 

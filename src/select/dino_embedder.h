@@ -24,6 +24,7 @@ class DinoEmbedder : public Embedder {
   int64_t dim() const override { return cfg_.dino.embed_dim; }
   int64_t batch_size() const override { return 8; }
   void embed(std::span<const cv::Mat> frames, std::span<float> out) override;
+  Context* device() override { return &ctx_; }
 
  private:
   Context ctx_;

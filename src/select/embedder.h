@@ -13,6 +13,10 @@
 
 #include <opencv2/core.hpp>
 
+namespace vge {
+class Context;
+}
+
 namespace vge::select {
 
 class Embedder {
@@ -25,6 +29,8 @@ class Embedder {
   virtual int64_t batch_size() const { return 1; }
   // frames: 8-bit 3-channel BGR of any (also mixed) sizes; out: [frames.size(), dim()] row-major.
   virtual void embed(std::span<const cv::Mat> frames, std::span<float> out) = 0;
+  // The Vulkan device it runs on, if any (the CLI watches it for first-run shader compilation).
+  virtual Context* device() { return nullptr; }
 };
 
 // Which token of DINOv2's output stands for the frame.

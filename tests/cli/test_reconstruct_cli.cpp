@@ -217,3 +217,32 @@ TEST(BenchCli, TheCpuReferenceIsOpenBlasOrNoneNeverASlowerOne) {
 
 }  // namespace
 }  // namespace vge::test
+
+namespace vge::test {
+namespace {
+
+// `select` with the DINO embedding names the pipelines its first run compiles (minutes on
+// lavapipe for VGGT-1B) and records them, so a second run on this machine reports none; the
+// weight-free embedding runs no shaders and reports null.
+TEST(SelectCli, DinoSelectionCountsTheShadersItsFirstRunCompiles) {
+  ScratchDir tmp;
+  const std::string env = "XDG_CACHE_HOME='" + (tmp / "cache").string() + "'";
+  const std::string dino = "select '" + kFrames.string() + "' --frames 3 --embed-res 56 --json --weights '" +
+                           (kTinyDir / "weights.safetensors").string() + "' --config '" +
+                           (kTinyDir / "config.json").string() + "'";
+  const auto first = run_cli(tmp, dino, env);
+  ASSERT_EQ(first.rc, 0) << first.err;
+  const auto a = nlohmann::json::parse(first.out)["shaders"];
+  EXPECT_GT(a["new_on_this_machine"].get<int>(), 0) << a;
+  const auto second = run_cli(tmp, dino, env);
+  ASSERT_EQ(second.rc, 0) << second.err;
+  const auto b = nlohmann::json::parse(second.out)["shaders"];
+  EXPECT_EQ(b["new_on_this_machine"].get<int>(), 0) << b;
+  EXPECT_EQ(b["known"].get<int>(), a["new_on_this_machine"].get<int>()) << b;
+  const auto weightfree = run_cli(tmp, "select '" + kFrames.string() + "' --frames 3 --json", env);
+  ASSERT_EQ(weightfree.rc, 0) << weightfree.err;
+  EXPECT_TRUE(nlohmann::json::parse(weightfree.out)["shaders"].is_null());
+}
+
+}  // namespace
+}  // namespace vge::test

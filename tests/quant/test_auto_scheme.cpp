@@ -62,7 +62,8 @@ TEST(AutoScheme, GreedyUpgradesTheSensitiveGroupFirstWithinTheBudget) {
   EXPECT_EQ(p.plan.at("a.0.fc.weight").scheme, Scheme::Int8Group);
   EXPECT_EQ(p.plan.at("b.0.fc.weight").scheme, Scheme::Int4);
   EXPECT_EQ(p.tensor_bytes, fixed + i8g + i4);
-  EXPECT_NEAR(p.predicted_score, 2e-5 + 1e-6, 1e-9);
+  // Scores in units of the output's int8-everywhere total (here depth only: 1e-4 + 1e-7).
+  EXPECT_NEAR(p.predicted_score, (2e-5 + 1e-6) / (1e-4 + 1e-7), 1e-9);
   EXPECT_NE(p.plan.at("a.0.fc.weight").why.find("group a.0: measured score"), std::string::npos);
   EXPECT_NE(p.plan.at("a.0.fc.weight").why.find("upgraded to int8g"), std::string::npos)
       << p.plan.at("a.0.fc.weight").why;
@@ -74,6 +75,30 @@ TEST(AutoScheme, GreedyUpgradesTheSensitiveGroupFirstWithinTheBudget) {
   // One byte short of int4 everywhere: refused, saying what the smallest takes.
   expect_error<Error>([&] { quant::choose_auto_plan(f.t, f.source, f.o, fixed + 2 * i4 - 1); },
                       {"--budget-gb", "the smallest precisions measured take"});
+}
+
+// Per-output targets: an output whose errors are small in absolute terms (pose_enc's) is not
+// sacrificed to one with large ones. "a" moves depth by 1e-2 in int4 (5e-3 in int8g), "b" moves
+// pose_enc by 1e-4 (1e-6): a plain sum of 1 − corr would upgrade "a"; in units of each output's
+// int8 total (6e-3 for depth, 2e-6 for pose) "b"'s upgrade removes far more of its output's error.
+TEST(AutoScheme, EachOutputCountsInUnitsOfItsOwnInt8Error) {
+  Fixture f;
+  auto depth = [](double d) {
+    quant::MeasuredError e;
+    e.depth.corr = 1 - d;
+    return e;
+  };
+  auto pose = [](double d) {
+    quant::MeasuredError e;
+    e.pose_enc.corr = 1 - d;
+    return e;
+  };
+  f.t.groups[0].measured = {{Scheme::Int4, depth(1e-2)}, {Scheme::Int8, depth(6e-3)}, {Scheme::Int8Group, depth(5e-3)}};
+  f.t.groups[1].measured = {{Scheme::Int4, pose(1e-4)}, {Scheme::Int8, pose(2e-6)}, {Scheme::Int8Group, pose(1e-6)}};
+  const uint64_t fixed = 64 * 4, i4 = f.bytes("x", Scheme::Int4), i8g = f.bytes("x", Scheme::Int8Group);
+  const auto p = quant::choose_auto_plan(f.t, f.source, f.o, fixed + i8g + i4);
+  EXPECT_EQ(p.plan.at("b.0.fc.weight").scheme, Scheme::Int8Group) << p.plan.at("b.0.fc.weight").why;
+  EXPECT_EQ(p.plan.at("a.0.fc.weight").scheme, Scheme::Int4) << p.plan.at("a.0.fc.weight").why;
 }
 
 TEST(AutoScheme, AWeightOutsideTheTableIsAnError) {
