@@ -159,9 +159,9 @@ TEST(QuantizedModel, MixedPlanRunsEachWeightInItsPrecision) {
   EXPECT_LT(r.device_bytes, fp32().device_bytes);
 }
 
-// The sensitivity pass and --scheme auto end to end: measured on one shipped test frame, a
-// plan within a budget between int4 and int8 everywhere, and the file it gives against fp32.
-TEST(QuantizedModel, MeasuredSensitivityPlansAFileWithinItsBudget) {
+// The sensitivity pass on tiny-a: one shipped test frame at 56 px, 2 blocks per group, every
+// weight quantisable, groups of 32 (int4 and int8g).
+pipeline::SensitivityOptions tiny_sensitivity_options() {
   pipeline::SensitivityOptions so;
   so.weights = kDir + "weights.safetensors";
   so.config = kDir + "config.json";
@@ -171,6 +171,13 @@ TEST(QuantizedModel, MeasuredSensitivityPlansAFileWithinItsBudget) {
   so.quant.min_params = 0;
   so.quant.group = 32;
   so.quant.group8 = 32;
+  return so;
+}
+
+// The sensitivity pass and --scheme auto end to end: measured on one shipped test frame, a
+// plan within a budget between int4 and int8 everywhere, and the file it gives against fp32.
+TEST(QuantizedModel, MeasuredSensitivityPlansAFileWithinItsBudget) {
+  pipeline::SensitivityOptions so = tiny_sensitivity_options();
   so.precisions = {quant::Scheme::Int4, quant::Scheme::Int8Group};
   size_t forwards = 0;
   so.progress = [&](size_t done, size_t total, const std::string&) { forwards = done; EXPECT_LE(done, total); };
@@ -222,14 +229,7 @@ TEST(QuantizedModel, MeasuredSensitivityPlansAFileWithinItsBudget) {
 // at another size) into an existing table: those groups get the new measurements and record
 // their calibration, every other group keeps its own; a table of another grouping is refused.
 TEST(QuantizedModel, HeadGroupsMoveOnlyTheirOutputAndReMeasuredGroupsMergeIntoTheTable) {
-  pipeline::SensitivityOptions so;
-  so.weights = kDir + "weights.safetensors";
-  so.config = kDir + "config.json";
-  so.frames = {(vge::test::data_dir() / "frames/tum_fr3_office_160/rgb/1341847980.722988.jpg").string()};
-  so.target_size = 56;
-  so.blocks_per_group = 2;
-  so.quant.min_params = 0;
-  so.quant.group8 = 32;
+  pipeline::SensitivityOptions so = tiny_sensitivity_options();
   so.precisions = {quant::Scheme::Int8Group};
   const quant::SensitivityTable base = pipeline::measure_sensitivity(so);
   auto group = [](const quant::SensitivityTable& t, const std::string& prefix) -> const quant::SensitivityGroup& {
