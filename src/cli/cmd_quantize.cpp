@@ -120,6 +120,19 @@ void run_measure_sensitivity(const QuantizeArgs& a) {
               << "\n";
     return;
   }
+  if (existing) {
+    size_t again = 0;  // the groups measure_sensitivity re-measured: they carry the new calibration
+    std::string at;
+    for (const auto& g : t.groups)
+      for (const auto& piece : s.only)
+        if (g.name.find(piece) != std::string::npos && !g.name.starts_with("track_head")) {
+          ++again, at = g.calibration;
+          break;
+        }
+    std::printf("sensitivity of %zu groups re-measured (%s), merged into %s (the others: %s)\n", again, at.c_str(),
+                out.c_str(), t.calibration.c_str());
+    return;
+  }
   std::printf("sensitivity of %zu groups (%s) in %.1f s -> %s\n", t.groups.size(), t.calibration.c_str(), t.seconds,
               out.c_str());
 }
@@ -347,7 +360,7 @@ void add_quantize_command(CLI::App& app) {
   c->add_option("--config", a->config, "--measure, --measure-sensitivity: model config.json (default VGGT-1B)");
   c->add_flag("--overwrite", a->overwrite, "replace an existing --out (never the input)");
   c->add_flag("--json", a->json, "machine-readable summary");
-  c->add_flag("--quiet", a->quiet, "no progress");
+  c->add_flag("-q,--quiet", a->quiet, "no progress");
   c->callback([a] { run_quantize(*a); });
 }
 

@@ -261,7 +261,7 @@ void add_select_command(CLI::App& app) {
   cmd->add_option("--out", a->out, "also write the JSON result to this file");
   cmd->add_flag("--overwrite", a->overwrite, "replace existing --out / --sheet / --embeddings-out files (never an input)");
   cmd->add_flag("--json", a->json, "machine-readable output");
-  cmd->add_flag("--quiet", a->quiet, "no progress on stderr");
+  cmd->add_flag("-q,--quiet", a->quiet, "no progress on stderr");
   cmd->callback([a] { run_select(*a); });
 }
 
