@@ -22,6 +22,7 @@
 #include "model/config.h"
 #include "model/residency.h"
 #include "model/residency_json.h"
+#include "pipeline/first_run_shaders.h"
 #include "model/shapes_only_checkpoint.h"
 #include "eval/plots.h"
 #include "model/vggt.h"
@@ -161,9 +162,14 @@ void bench_model(const ModelArgs& a) {
   if (!a.sweep_frames.empty()) return sweep_frames(a, cfg, heads, W, H);
   auto file = open_weights(a, cfg, heads);
   Context ctx;
+  // A forward that meets pipelines this machine has not run compiles them inside the timed run
+  // (seconds each on lavapipe): counted, said, and in --json, so a cold figure is not taken for a warm one.
+  pipeline::FirstRunShaders first_run(ctx);
   const ModelRun r = run_model(ctx, a, cfg, heads, file, a.frames, W, H);
   nlohmann::json j = r.json;
   j["peak_host_rss_bytes"] = uint64_t(peak_rss_gib() * double(1ull << 30));
+  j["shaders"] = {{"new_on_this_machine", first_run.new_kernels()}, {"known", first_run.known_kernels()}};
+  if (!a.memory_only) first_run.save();  // a memory-only run dispatches nothing: nothing was compiled
   if (a.json) {
     std::cout << j.dump(2) << "\n";
     return;
@@ -179,6 +185,10 @@ void bench_model(const ModelArgs& a) {
   std::printf("  %-12s %8.2f s\n", "total", r.seconds);
   std::printf("  peak device memory %s (reserved %s), peak host RSS %.2f GiB\n", format_bytes(r.peak).c_str(),
               format_bytes(r.peak_reserved).c_str(), peak_rss_gib());
+  if (!a.memory_only && first_run.new_kernels() > 0)
+    std::printf("  first run on this machine: %d shaders were compiled inside the timed forward (run again for a warm "
+                "figure)\n",
+                first_run.new_kernels());
 }
 
 }  // namespace

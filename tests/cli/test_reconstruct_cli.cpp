@@ -246,3 +246,28 @@ TEST(SelectCli, DinoSelectionCountsTheShadersItsFirstRunCompiles) {
 
 }  // namespace
 }  // namespace vge::test
+
+namespace vge::test {
+namespace {
+
+// `bench model` says when its timed forward compiled shaders (a cold figure), and a second run on
+// the same machine compiles none; a memory-only run executes nothing and vouches for nothing.
+TEST(BenchCli, ModelSaysWhenItsTimedForwardCompiledShaders) {
+  ScratchDir tmp;
+  const std::string env = "XDG_CACHE_HOME='" + (tmp / "cache").string() + "'";
+  const std::string model = "bench model --weights '" + (kTinyDir / "weights.safetensors").string() + "' --config '" +
+                            (kTinyDir / "config.json").string() + "' --frames 1 --size 56x42";
+  const auto dry = run_cli(tmp, model + " --memory-only --json", env);
+  ASSERT_EQ(dry.rc, 0) << dry.err;
+  const auto cold = run_cli(tmp, model, env);
+  ASSERT_EQ(cold.rc, 0) << cold.err;
+  EXPECT_NE(cold.out.find("first run on this machine:"), std::string::npos) << cold.out;
+  const auto warm = run_cli(tmp, model + " --json", env);
+  ASSERT_EQ(warm.rc, 0) << warm.err;
+  const auto j = nlohmann::json::parse(warm.out)["shaders"];
+  EXPECT_EQ(j["new_on_this_machine"].get<int>(), 0) << j;
+  EXPECT_GT(j["known"].get<int>(), 0) << j;
+}
+
+}  // namespace
+}  // namespace vge::test
