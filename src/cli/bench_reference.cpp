@@ -82,13 +82,14 @@ OpenBlas open_blas() {
     b.sgemm = reinterpret_cast<OpenBlas::Sgemm>(dlsym(h, "cblas_sgemm"));
     if (!b.sgemm) {
       tried += (tried.empty() ? "" : ", ") + name + " (no cblas_sgemm)";
+      dlclose(h);
       continue;
     }
     b.get_num_threads = reinterpret_cast<int (*)()>(dlsym(h, "openblas_get_num_threads"));
     b.set_num_threads = reinterpret_cast<void (*)(int)>(dlsym(h, "openblas_set_num_threads"));
     b.get_corename = reinterpret_cast<char* (*)()>(dlsym(h, "openblas_get_corename"));
     b.library = name;
-    return b;
+    return b;  // kept open for the process
   }
   b.missing = "OpenBLAS not found (tried " + tried +
               (forced && *forced ? ", from VGGT_EDGE_OPENBLAS" : "") + "; Debian: apt-get install libopenblas0)";
