@@ -47,7 +47,7 @@ void bench_attention(const AttnArgs& a) {
   ref_once();  // the answer to check, with or without OpenBLAS; timed only with it
   std::vector<double> ref;
   for (int i = 0; ref_info.timed() && i < a.repeat; ++i) ref.push_back(time_s(ref_once));
-  const double t_ref = ref.empty() ? 0.0 : median(ref);
+  const double t_ref = ref_info.timed() ? median(ref) : 0.0;
 
   auto oh = o.to_host(ctx);
   double max_err = 0, max_ref = 0;
@@ -55,16 +55,15 @@ void bench_attention(const AttnArgs& a) {
     max_err = std::max(max_err, double(std::fabs(oh[i] - ref_out[i])));
     max_ref = std::max(max_ref, double(std::fabs(ref_out[i])));
   }
-  const double gflops = flops / t_wall * 1e-9, ref_gflops = ref.empty() ? 0.0 : flops / t_ref * 1e-9;
-  auto timed = [&](double v) { return ref.empty() ? nlohmann::json() : nlohmann::json(v); };
+  const double gflops = flops / t_wall * 1e-9, ref_gflops = ref_info.timed() ? flops / t_ref * 1e-9 : 0.0;
   // Memory: the kernel's working set is O(N·d); the reference holds N×N scores.
   const double kernel_bytes = 4.0 * B * N * 4 * C, ref_scores_bytes = 4.0 * N * N;
   nlohmann::json out{{"op", "attention"}, {"batches", B}, {"tokens", N}, {"heads", a.heads}, {"head_dim", a.dim},
                      {"device", ctx.caps().name}, {"ms", t_wall * 1e3}, {"gflops", gflops},
                      {"gpu_ms", t_gpu * 1e3}, {"gb_per_s", kernel_bytes / t_wall * 1e-9},
                      {"reference", "openblas-materialised"}, {"reference_threads", ref_info.threads},
-                     {"reference_isa", ref_info.isa}, {"reference_blas", ref_info.timed() ? ref_info.blas : "none: " + ref_info.missing},
-                     {"reference_ms", timed(t_ref * 1e3)}, {"reference_gflops", timed(ref_gflops)}, {"ratio", timed(gflops / ref_gflops)},
+                     {"reference_isa", ref_info.isa}, {"reference_blas", ref_info.blas_or_why()},
+                     {"reference_ms", ref_info.figure(t_ref * 1e3)}, {"reference_gflops", ref_info.figure(ref_gflops)}, {"ratio", ref_info.figure(gflops / ref_gflops)},
                      {"reference_score_bytes", ref_scores_bytes}, {"max_rel_err", max_ref > 0 ? max_err / max_ref : max_err}};
   if (a.json) {
     std::cout << out.dump(2) << "\n";

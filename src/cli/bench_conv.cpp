@@ -67,9 +67,8 @@ void bench_conv(const ConvArgs& a) {
     max_ref = std::max(max_ref, double(std::fabs(Y[size_t(i)])));
   }
   const double flops = 2.0 * double(rows) * double(K) * double(a.oc);
-  const double t_wall = dev.wall_s, t_gpu = dev.gpu_s, t_ref = ref.empty() ? 0.0 : median(ref);
-  const double gflops = flops / t_wall * 1e-9, ref_gflops = ref.empty() ? 0.0 : flops / t_ref * 1e-9;
-  auto timed = [&](double v) { return ref.empty() ? nlohmann::json() : nlohmann::json(v); };
+  const double t_wall = dev.wall_s, t_gpu = dev.gpu_s, t_ref = ref_info.timed() ? median(ref) : 0.0;
+  const double gflops = flops / t_wall * 1e-9, ref_gflops = ref_info.timed() ? flops / t_ref * 1e-9 : 0.0;
   // Bytes an ideal conv moves: input, weight and output once.
   const double bytes = 4.0 * (double(x.size()) + double(wg.size()) + double(rows * a.oc));
   nlohmann::json out{{"op", "conv2d"},        {"frames", a.frames},
@@ -80,9 +79,9 @@ void bench_conv(const ConvArgs& a) {
                      {"ms", t_wall * 1e3},    {"gpu_ms", t_gpu * 1e3},
                      {"gflops", gflops},      {"gb_per_s", bytes / t_wall * 1e-9},
                      {"reference", "openblas-im2col-gemm"}, {"reference_threads", ref_info.threads},
-                     {"reference_isa", ref_info.isa}, {"reference_blas", ref_info.timed() ? ref_info.blas : "none: " + ref_info.missing},
-                     {"reference_ms", timed(t_ref * 1e3)}, {"reference_gflops", timed(ref_gflops)},
-                     {"ratio", timed(gflops / ref_gflops)}, {"max_rel_err", max_ref > 0 ? max_err / max_ref : max_err}};
+                     {"reference_isa", ref_info.isa}, {"reference_blas", ref_info.blas_or_why()},
+                     {"reference_ms", ref_info.figure(t_ref * 1e3)}, {"reference_gflops", ref_info.figure(ref_gflops)},
+                     {"ratio", ref_info.figure(gflops / ref_gflops)}, {"max_rel_err", max_ref > 0 ? max_err / max_ref : max_err}};
   if (a.json) {
     std::cout << out.dump(2) << "\n";
     return;

@@ -192,8 +192,6 @@ void bench_gemm(const GemmArgs& a) {
   }
 
   const double gflops = flops / t_wall * 1e-9, blas_gflops = ref_info.timed() ? flops / t_blas * 1e-9 : 0.0;
-  // Reference fields: null when there is no OpenBLAS to time.
-  auto timed = [&](double v) { return ref_info.timed() ? nlohmann::json(v) : nlohmann::json(); };
   nlohmann::json out{
       {"op", "gemm"},
       {"m", a.m}, {"n", a.n}, {"k", a.k},
@@ -216,14 +214,14 @@ void bench_gemm(const GemmArgs& a) {
       {"gbps", bytes / t_wall * 1e-9},
       {"gpu_ms", t_gpu * 1e3},
       {"gpu_gflops", t_gpu > 0 ? flops / t_gpu * 1e-9 : 0.0},
-      {"reference", ref_info.timed() ? "openblas sgemm (" + ref_info.blas + ")" : "none: " + ref_info.missing},
+      {"reference", ref_info.timed() ? "openblas sgemm (" + ref_info.blas + ")" : ref_info.blas_or_why()},
       {"reference_threads", ref_info.threads},
       {"reference_isa", ref_info.isa},
-      {"reference_ms", timed(t_blas * 1e3)},
-      {"reference_gflops", timed(blas_gflops)},
-      {"ratio", timed(gflops / blas_gflops)},
-      {"openblas_gflops", timed(blas_gflops)},
-      {"ratio_openblas", timed(gflops / blas_gflops)},
+      {"reference_ms", ref_info.figure(t_blas * 1e3)},
+      {"reference_gflops", ref_info.figure(blas_gflops)},
+      {"ratio", ref_info.figure(gflops / blas_gflops)},
+      {"openblas_gflops", ref_info.figure(blas_gflops)},
+      {"ratio_openblas", ref_info.figure(gflops / blas_gflops)},
       {"max_rel_err", max_ref > 0 ? max_err / max_ref : max_err},
       {"quant_rel_rmse_vs_f32", q_ss > 0 ? std::sqrt(q_se / q_ss) : 0.0},
   };

@@ -168,7 +168,7 @@ void bench_model(const ModelArgs& a) {
   const ModelRun r = run_model(ctx, a, cfg, heads, file, a.frames, W, H);
   nlohmann::json j = r.json;
   j["peak_host_rss_bytes"] = uint64_t(peak_rss_gib() * double(1ull << 30));
-  j["shaders"] = {{"new_on_this_machine", first_run.new_kernels()}, {"known", first_run.known_kernels()}};
+  j["shaders"] = first_run.report();
   if (!a.memory_only) first_run.save();  // a memory-only run dispatches nothing: nothing was compiled
   if (a.json) {
     std::cout << j.dump(2) << "\n";

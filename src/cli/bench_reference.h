@@ -12,6 +12,7 @@
 // the kernels' answers, but nothing is timed against it (Eigen here is built for baseline x86-64:
 // a ratio against it would flatter us); the benches say so.
 #include <cstdint>
+#include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
 
@@ -23,6 +24,9 @@ struct CpuReferenceInfo {
   std::string blas;     // "OpenBLAS <core>, N threads"; empty when there is no OpenBLAS
   std::string missing;  // why there is none (the library names tried)
   bool timed() const { return !blas.empty(); }  // a speed reference exists
+  std::string blas_or_why() const { return timed() ? blas : "none: " + missing; }
+  // A reference figure for --json: the value, or null when nothing was timed.
+  nlohmann::json figure(double v) const { return timed() ? nlohmann::json(v) : nlohmann::json(); }
   std::string text() const;  // one line for the benches' output
 };
 CpuReferenceInfo cpu_reference_info();

@@ -124,11 +124,7 @@ void run_measure_sensitivity(const QuantizeArgs& a) {
     size_t again = 0;  // the groups measure_sensitivity re-measured: they carry the new calibration
     std::string at;
     for (const auto& g : t.groups)
-      for (const auto& piece : s.only)
-        if (g.name.find(piece) != std::string::npos && !g.name.starts_with("track_head")) {
-          ++again, at = g.calibration;
-          break;
-        }
+      if (pipeline::measures(s, g.name)) ++again, at = g.calibration;
     std::printf("sensitivity of %zu groups re-measured (%s), merged into %s (the others: %s)\n", again, at.c_str(),
                 out.c_str(), t.calibration.c_str());
     return;

@@ -142,15 +142,13 @@ void run_select(const SelectArgs& a) {
     std::optional<pipeline::FirstRunShaders> first_run;
     if (embedder->device()) first_run.emplace(*embedder->device());
     emb = select::embed_frames(*source, *embedder, [&](int64_t done) {
-      const int n = first_run ? first_run->new_kernels() : 0;
       if (tty)
         std::fprintf(stderr, "\rembedding (%s): %lld frames%s", embedder->name().c_str(), (long long)done,
-                     n ? (" (first run on this machine: compiling " + std::to_string(n) + " shaders)").c_str() : "");
+                     first_run ? first_run->progress_note().c_str() : "");
     });
     if (tty) std::fprintf(stderr, "\n");
     if (first_run) {
-      shaders = {{"new_on_this_machine", first_run->new_kernels()}, {"known", first_run->known_kernels()},
-                 {"log", first_run->log_path().string()}};
+      shaders = first_run->report();
       first_run->save();
     }
   }

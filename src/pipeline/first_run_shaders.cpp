@@ -48,6 +48,16 @@ FirstRunShaders::FirstRunShaders(Context& ctx) : ctx_(ctx) {
 
 FirstRunShaders::~FirstRunShaders() { ctx_.set_kernel_observer({}); }
 
+std::string FirstRunShaders::progress_note() const {
+  const int n = new_kernels();
+  return n ? " (first run on this machine: compiling " + std::to_string(n) + " shaders as they are first used)"
+           : std::string();
+}
+
+nlohmann::json FirstRunShaders::report() const {
+  return {{"new_on_this_machine", new_kernels()}, {"known", known_kernels()}, {"log", log_path().string()}};
+}
+
 void FirstRunShaders::save() const {
   if (path_.empty() || new_.empty()) return;
   try {

@@ -7,6 +7,7 @@
 // stands in: $XDG_CACHE_HOME/vggt-edge/compiled-kernels/<hash of device, driver, SPIR-V>.txt.
 // Clearing Mesa's cache without it makes the next run compile silently again (harmless).
 #include <filesystem>
+#include <nlohmann/json.hpp>
 #include <set>
 #include <string>
 
@@ -27,6 +28,11 @@ class FirstRunShaders {
   int new_kernels() const { return int(new_.size()); }
   int known_kernels() const { return int(known_.size()); }
   const std::filesystem::path& log_path() const { return path_; }
+  // For a progress line: " (first run on this machine: compiling N shaders as they are first
+  // used)", or "" when nothing new was built.
+  std::string progress_note() const;
+  // For a report: {"new_on_this_machine", "known", "log"}.
+  nlohmann::json report() const;
   // Adds this run's new kernels to the log (atomically; a cache: failures are ignored).
   void save() const;
 

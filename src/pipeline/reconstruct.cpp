@@ -110,11 +110,7 @@ ReconstructResult run_stages(const ReconstructOptions& o, const ReconstructCallb
   // New pipelines are compiled at first use (seconds each on lavapipe): say so while it happens,
   // from the selection's embedding and k-center kernels on.
   FirstRunShaders first_run(ctx);
-  auto compiling = [&] {
-    const int n = first_run.new_kernels();
-    return n ? " (first run on this machine: compiling " + std::to_string(n) + " shaders as they are first used)"
-             : std::string();
-  };
+  auto compiling = [&] { return first_run.progress_note(); };
 
   clock.begin("select");
   FrameChoiceOptions fo = o.frames;
@@ -241,8 +237,7 @@ ReconstructResult run_stages(const ReconstructOptions& o, const ReconstructCallb
                   {"peak_host_rss_bytes", peak_host_rss_bytes()}}},
       // Pipelines this device had not compiled in an earlier run (pipeline/first_run_shaders.h):
       // on lavapipe each costs seconds of LLVM compilation inside the inference time.
-      {"shaders", {{"new_on_this_machine", first_run.new_kernels()}, {"known", first_run.known_kernels()},
-                   {"log", first_run.log_path().string()}}},
+      {"shaders", first_run.report()},
       {"files", ex.files},
       {"warnings", warnings},
   };

@@ -29,12 +29,13 @@ model::HeadSet heads_moved_by(const std::string& group) {
   return h;
 }
 
-bool selected(const std::string& group, const std::vector<std::string>& only) {
-  if (only.empty()) return true;
-  return std::any_of(only.begin(), only.end(), [&](const std::string& o) { return group.find(o) != std::string::npos; });
-}
-
 }  // namespace
+
+bool measures(const SensitivityOptions& o, const std::string& group) {
+  if (group.starts_with("track_head")) return false;
+  return o.only.empty() ||
+         std::any_of(o.only.begin(), o.only.end(), [&](const std::string& p) { return group.find(p) != std::string::npos; });
+}
 
 quant::SensitivityTable measure_sensitivity(const SensitivityOptions& o) {
   const auto t0 = std::chrono::steady_clock::now();
@@ -70,14 +71,13 @@ quant::SensitivityTable measure_sensitivity(const SensitivityOptions& o) {
       if (o.update->groups[i].name != t.groups[i].name)
         throw Error("--groups: the existing table's groups differ (" + o.update->groups[i].name + " vs " +
                     t.groups[i].name + "): measure every group again");
-    bool any = false;
-    for (const auto& g : t.groups) any = any || (selected(g.name, o.only) && !g.name.starts_with("track_head"));
-    if (!any) throw UsageError("--groups: no group of the table matches");
+    if (std::none_of(t.groups.begin(), t.groups.end(), [&](const auto& g) { return measures(o, g.name); }))
+      throw UsageError("--groups: no group of the table matches");
   }
 
   Context ctx;
   size_t measured_groups = 0;
-  for (const auto& g : t.groups) measured_groups += !g.name.starts_with("track_head") && selected(g.name, o.only);
+  for (const auto& g : t.groups) measured_groups += measures(o, g.name);
   const size_t total = 1 + measured_groups * o.precisions.size();
   size_t done = 0;
   // One forward with `precision` for the weights of `group` (none: the fp32 reference).
@@ -99,7 +99,7 @@ quant::SensitivityTable measure_sensitivity(const SensitivityOptions& o) {
   };
   model::HeadSet needed = model::HeadSet::none();  // the reference: every head a measured group moves
   for (const auto& g : t.groups)
-    if (selected(g.name, o.only) && !g.name.starts_with("track_head")) {
+    if (measures(o, g.name)) {
       const model::HeadSet h = heads_moved_by(g.name);
       needed.camera |= h.camera, needed.depth |= h.depth, needed.point |= h.point;
     }
@@ -109,7 +109,7 @@ quant::SensitivityTable measure_sensitivity(const SensitivityOptions& o) {
     return ran ? output_error(got, want) : quant::OutputError{};
   };
   for (auto& g : t.groups) {
-    if (g.name.starts_with("track_head") || !selected(g.name, o.only)) continue;
+    if (!measures(o, g.name)) continue;
     const model::HeadSet run = heads_moved_by(g.name);
     for (quant::Scheme p : o.precisions) {
       const model::VggtOutputs q = forward(&g, p, run);
@@ -122,7 +122,7 @@ quant::SensitivityTable measure_sensitivity(const SensitivityOptions& o) {
   // Merge: the re-measured groups, with their calibration, into the existing table.
   quant::SensitivityTable merged = *o.update;
   for (size_t i = 0; i < t.groups.size(); ++i)
-    if (selected(t.groups[i].name, o.only) && !t.groups[i].name.starts_with("track_head")) {
+    if (measures(o, t.groups[i].name)) {
       merged.groups[i].measured = t.groups[i].measured;
       merged.groups[i].calibration = t.calibration;
     }

@@ -35,4 +35,8 @@ struct SensitivityOptions {
 
 quant::SensitivityTable measure_sensitivity(const SensitivityOptions& o);
 
+// Whether the pass measures this group: not the track head (the engine does not run it), and
+// with `only`, a group whose name contains one of its pieces.
+bool measures(const SensitivityOptions& o, const std::string& group);
+
 }  // namespace vge::pipeline

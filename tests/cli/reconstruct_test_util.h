@@ -82,9 +82,16 @@ inline CliRun run_cli(const ScratchDir& dir, const std::string& args, const std:
   return {WIFEXITED(rc) ? WEXITSTATUS(rc) : -1, slurp(out), slurp(err)};
 }
 
-inline std::string tiny_args() {
+// A run_cli prefix giving the program its own cache folder under `dir` (the compiled-kernels
+// log, the weights locator's cache): a first run on this "machine".
+inline std::string own_cache_env(const ScratchDir& dir) { return "XDG_CACHE_HOME='" + (dir / "cache").string() + "'"; }
+
+// The tiny-a model (weights and config) for a command's options.
+inline std::string tiny_model_args() {
   return "--weights '" + (kTinyDir / "weights.safetensors").string() + "' --config '" + (kTinyDir / "config.json").string() +
-         "' --target-size 56";
+         "'";
 }
+
+inline std::string tiny_args() { return tiny_model_args() + " --target-size 56"; }
 
 }  // namespace vge::test

@@ -12,7 +12,7 @@ namespace fs = std::filesystem;
 
 // No weights anywhere: VGGT_EDGE_WEIGHTS unset and an empty cache folder.
 std::string no_weights_env(const ScratchDir& tmp) {
-  return "env -u VGGT_EDGE_WEIGHTS XDG_CACHE_HOME='" + (tmp / "cache").string() + "'";
+  return "env -u VGGT_EDGE_WEIGHTS " + own_cache_env(tmp);
 }
 
 void expect_validation_silent(const CliRun& r) {
@@ -55,7 +55,7 @@ TEST(ReconstructCli, JsonSummaryOnStdout) {
 // first use) and counts those pipelines in report.json; the next run finds them in the log.
 TEST(ReconstructCli, FirstRunCountsTheShadersItCompiles) {
   ScratchDir tmp;
-  const std::string env = "XDG_CACHE_HOME='" + (tmp / "cache").string() + "'";
+  const std::string env = own_cache_env(tmp);
   auto run_once = [&](const std::string& out) {
     const auto r = run_cli(tmp, "reconstruct '" + kFrames.string() + "' " + tiny_args() +
                                     " --frames 2 --embedding weightfree -q --out '" + (tmp / out).string() + "'", env);
@@ -226,10 +226,8 @@ namespace {
 // weight-free embedding runs no shaders and reports null.
 TEST(SelectCli, DinoSelectionCountsTheShadersItsFirstRunCompiles) {
   ScratchDir tmp;
-  const std::string env = "XDG_CACHE_HOME='" + (tmp / "cache").string() + "'";
-  const std::string dino = "select '" + kFrames.string() + "' --frames 3 --embed-res 56 --json --weights '" +
-                           (kTinyDir / "weights.safetensors").string() + "' --config '" +
-                           (kTinyDir / "config.json").string() + "'";
+  const std::string env = own_cache_env(tmp);
+  const std::string dino = "select '" + kFrames.string() + "' --frames 3 --embed-res 56 --json " + tiny_model_args();
   const auto first = run_cli(tmp, dino, env);
   ASSERT_EQ(first.rc, 0) << first.err;
   const auto a = nlohmann::json::parse(first.out)["shaders"];
@@ -254,9 +252,8 @@ namespace {
 // the same machine compiles none; a memory-only run executes nothing and vouches for nothing.
 TEST(BenchCli, ModelSaysWhenItsTimedForwardCompiledShaders) {
   ScratchDir tmp;
-  const std::string env = "XDG_CACHE_HOME='" + (tmp / "cache").string() + "'";
-  const std::string model = "bench model --weights '" + (kTinyDir / "weights.safetensors").string() + "' --config '" +
-                            (kTinyDir / "config.json").string() + "' --frames 1 --size 56x42";
+  const std::string env = own_cache_env(tmp);
+  const std::string model = "bench model " + tiny_model_args() + " --frames 1 --size 56x42";
   const auto dry = run_cli(tmp, model + " --memory-only --json", env);
   ASSERT_EQ(dry.rc, 0) << dry.err;
   const auto cold = run_cli(tmp, model, env);

@@ -16,7 +16,7 @@ namespace fs = std::filesystem;
 TEST(WarmupCli, AReconstructAfterItCompilesNothingNew) {
   ScratchDir tmp;
   // A fresh log of compiled kernels (pipeline/first_run_shaders.h): this test's own machine.
-  const std::string env = "XDG_CACHE_HOME='" + (tmp / "cache").string() + "'";
+  const std::string env = own_cache_env(tmp);
   const std::string config = "--config '" + (kTinyDir / "config.json").string() + "'";
   const auto first = run_cli(tmp, "warmup " + config + " --schemes fp32 --json", env);
   ASSERT_EQ(first.rc, 0) << first.err;
@@ -44,7 +44,7 @@ TEST(WarmupCli, AReconstructAfterItCompilesNothingNew) {
 
 TEST(WarmupCli, SaysWhatItDidAndRefusesAnUnknownFormat) {
   ScratchDir tmp;
-  const std::string env = "XDG_CACHE_HOME='" + (tmp / "cache").string() + "'";
+  const std::string env = own_cache_env(tmp);
   const std::string config = "--config '" + (kTinyDir / "config.json").string() + "'";
   const auto r = run_cli(tmp, "warmup " + config + " --schemes int8,int4", env);
   ASSERT_EQ(r.rc, 0) << r.err;
