@@ -136,7 +136,8 @@ target_compile_definitions(test_colmap_export PRIVATE VGE_CLI="$<TARGET_FILE:vgg
                            VGE_DEMO_DATA="${PROJECT_SOURCE_DIR}/data/demo/tum_fr3_office_sg17")
 # Nothing lost, nothing crashes: every command's output rule, exit codes, and signals sent
 # to real child processes.
-vge_add_test(test_cli_safety cli/test_output_safety.cpp cli/test_exit_codes.cpp cli/test_interrupt.cpp)
+vge_add_test(test_cli_safety cli/test_output_safety.cpp cli/test_exit_codes.cpp cli/test_interrupt.cpp
+             cli/test_info_cli.cpp)
 target_link_libraries(test_cli_safety PRIVATE vge_pipeline)
 add_dependencies(test_cli_safety vggt-edge make_random_checkpoint)
 target_compile_definitions(test_cli_safety PRIVATE VGE_CLI="$<TARGET_FILE:vggt-edge>"

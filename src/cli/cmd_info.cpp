@@ -8,6 +8,7 @@
 #include "cli/commands.h"
 #include "runtime/context.h"
 #include "runtime/device_select.h"
+#include "runtime/llvmpipe_width.h"
 
 namespace vge::cli {
 
@@ -46,6 +47,8 @@ void print_device(size_t i, const DeviceCaps& c, bool chosen) {
     for (const auto& ch : c.profile.changes) std::printf("    %s\n", ch.c_str());
     for (const auto& k : c.profile.kept) std::printf("    not applied: %s\n", k.c_str());
   }
+  if (c.vk_type == VK_PHYSICAL_DEVICE_TYPE_CPU)
+    std::printf("  vector width: %s\n", choose_llvmpipe_vector_width().why.c_str());
   if (c.timestamps)
     std::printf("  timestamps: %u valid bits, period %.3g ns\n", c.timestamp_valid_bits, c.timestamp_period_ns);
   else
@@ -67,6 +70,9 @@ void add_info_command(CLI::App& app) {
     if (*json) {
       nlohmann::json out;
       out["selected"] = chosen;
+      const LlvmpipeWidth& width = choose_llvmpipe_vector_width();
+      out["llvmpipe_vector_width"] = {{"value", width.value.empty() ? nlohmann::json() : nlohmann::json(width.value)},
+                                      {"set_by_vggt_edge", width.set_by_us}, {"why", width.why}};
       out["devices"] = nlohmann::json::array();
       for (auto& d : devices) out["devices"].push_back(to_json(d));
       std::cout << out.dump(2) << "\n";

@@ -45,9 +45,19 @@ int mesa_major(const DeviceCaps& caps) {
 //   int8   38-44  50 s   47-49  12 s   38-56  8 s   39-54  3 s
 //   f16    47-58  15 s   45-62   6 s   46-61  5 s   39-46  3 s
 //   int4   --            46      5 s   40     6 s   37     2 s
-// so 8x16 (TM rows x TN column sets) for every format there.
+// so 8x16 (TM rows x TN column sets) for every format there. At 16 lanes (LP_NATIVE_VECTOR_WIDTH=512,
+// which runtime/llvmpipe_width.h sets on AVX-512 hosts; 1374x3072x1024, GFLOP/s of 2-3 runs, 256-bit
+// figures of the same runs in brackets; compile seconds alike at both widths)
+//          16x16              8x16               16x8               8x8
+//   f32    49-56 (46-48) 16 s  37-43 (39-47)  6 s  44    (41)          34 (38)
+//   int8   --                  49-61 (40-51) 11 s  54-58 (39-52) 11 s  45-54 (40-48)
+//   f16    --                  47-61 (42-57)  6 s  --                  43-44 (43-48)
+//   int4   52-61 (38-48)       46-54 (36-42)       43-50 (34-44)
+//   int8g  --                  47    (38)          46-48 (39)
+// so fp32 takes 16x16 there (+30 %, 10 s more compile once per machine); the rest keep 8x16.
 GemmTile default_rotate_tile(WeightFormat f, const DeviceCaps& caps) {
   const int mesa = mesa_major(caps);
+  if (mesa > 0 && mesa < 23 && caps.subgroup_size >= 16 && f == WeightFormat::F32) return {16, 16};
   if (mesa >= 23 && mesa <= 25) return {8, 4};  // measured on 25.0.7 (LLVM 19); 23-24 unmeasured
   if (mesa >= 26) {                             // measured on 26.2.6 (LLVM 22)
     if (f == WeightFormat::I8) return {8, 16};

@@ -3,6 +3,7 @@
 add_library(vge_runtime STATIC
   vk_check.cpp
   instance.cpp
+  llvmpipe_width.cpp
   device_caps.cpp
   device_profile.cpp
   device_select.cpp

@@ -4,6 +4,7 @@
 #include <cstdlib>
 #include <cstring>
 
+#include "runtime/llvmpipe_width.h"
 #include "runtime/vk_check.h"
 
 namespace vge {
@@ -52,6 +53,7 @@ bool validation_requested() { return env_flag("VGGT_EDGE_VALIDATE"); }
 bool sync_validation_requested() { return env_flag("VGGT_EDGE_VALIDATE_SYNC"); }
 
 Instance::Instance(const InstanceOptions& options) {
+  choose_llvmpipe_vector_width();  // before the loader loads a driver (llvmpipe reads it once)
   uint32_t loader_version = VK_API_VERSION_1_0;
   if (vkEnumerateInstanceVersion(&loader_version) != VK_SUCCESS) loader_version = VK_API_VERSION_1_0;
   if (loader_version < VK_API_VERSION_1_1)

@@ -60,6 +60,16 @@ const ModelRun& fp32() {
   return r;
 }
 
+// The most device bytes a quantised run may take, as a share of the fp32 run's, where `at8` is the
+// bound at 8 lanes. The rotate kernel pads each row to one step of S lanes × 16 bytes (ops/gemm_weight.h):
+// at 16 lanes (LP_NATIVE_VECTOR_WIDTH=512, set on AVX-512 hosts) a 64-wide row of the tiny model is 256
+// int8 values, as many bytes as its 64 fp32 values, so the share rises (measured 58-61 %). A weight
+// dequantised to fp32 on upload would still be >= 100 %.
+size_t quantised_bytes_bound(size_t at8_percent) {
+  const size_t percent = context().caps().subgroup_size > 8 ? 70 : at8_percent;
+  return fp32().device_bytes * percent / 100;
+}
+
 fs::path temp(const std::string& name) {
   const fs::path d = fs::temp_directory_path() / ("vge_quant_model_" + std::to_string(::getpid()));
   fs::create_directories(d);
@@ -101,7 +111,7 @@ TEST(QuantizedModel, Int8MatchesFp32) {
   // Measured: rel-RMSE 1.0e-2 / 1.8e-4 / 5.6e-5 / 2.3e-3, corr >= 0.99994.
   check("int8", r, {{"pose_enc", {2.5e-2, 0.9995}}, {"depth", {5e-4, 0.9995}}, {"depth_conf", {2e-4, 0.9995}},
                     {"world_points", {5e-3, 0.9995}}});
-  EXPECT_LT(r.device_bytes, fp32().device_bytes * 45 / 100) << "int8 weights should stay int8 on the device";
+  EXPECT_LT(r.device_bytes, quantised_bytes_bound(45)) << "int8 weights should stay int8 on the device";
 }
 
 TEST(QuantizedModel, Int4Group32MatchesFp32Loosely) {
@@ -115,9 +125,9 @@ TEST(QuantizedModel, Int4Group32MatchesFp32Loosely) {
   // Measured: rel-RMSE 0.18 / 2.5e-3 / 4.5e-4 / 2.3e-2, corr 0.985 / 0.997 / 0.991 / 0.9996.
   check("int4-g32", r, {{"pose_enc", {0.35, 0.97}}, {"depth", {6e-3, 0.993}}, {"depth_conf", {1.5e-3, 0.98}},
                         {"world_points", {5e-2, 0.999}}});
-  // (Measured 35%: the tiny model's short rows are padded to whole 128-byte rotation blocks, and
+  // (Measured 35% at 8 lanes: the tiny model's short rows are padded to whole 128-byte rotation blocks, and
   // its fp32 norms / embeddings weigh more than in VGGT-1B, where int4 is ~18% of fp32.)
-  EXPECT_LT(r.device_bytes, fp32().device_bytes * 40 / 100) << "int4 weights should stay int4 on the device";
+  EXPECT_LT(r.device_bytes, quantised_bytes_bound(40)) << "int4 weights should stay int4 on the device";
 }
 
 TEST(QuantizedModel, Int8GroupsMatchFp32AtLeastAsWellAsInt8) {
@@ -132,7 +142,7 @@ TEST(QuantizedModel, Int8GroupsMatchFp32AtLeastAsWellAsInt8) {
   // (int8 per channel: 1.0e-2 / 1.8e-4 / 5.6e-5 / 2.3e-3).
   check("int8g-g32", r, {{"pose_enc", {2.5e-2, 0.9998}}, {"depth", {3e-4, 0.9999}}, {"depth_conf", {1e-4, 0.9999}},
                          {"world_points", {1e-2, 0.99995}}});
-  EXPECT_LT(r.device_bytes, fp32().device_bytes * 50 / 100) << "int8g weights should stay int8 on the device";
+  EXPECT_LT(r.device_bytes, quantised_bytes_bound(50)) << "int8g weights should stay int8 on the device";
 }
 
 // A per-tensor plan (what --scheme auto writes): fp16, int8 groups, int4 and fp32 in one file,
