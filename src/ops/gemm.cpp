@@ -66,6 +66,16 @@ GemmTile default_rotate_tile(WeightFormat f, const DeviceCaps& caps) {
   return {8, 16};  // Mesa 22.3.6 (LLVM 15), Debian 12; also where the driver is not Mesa
 }
 
+// A workgroup of the rotate kernel computes TN·S columns whatever N is, so a narrow layer -- the DPT
+// heads' output convs, 256 → 128 at a quarter of the image and 128 → 32 at full resolution, the
+// heaviest convs of the heads -- would spend most of its FMAs on padding (N = 32 at 16 lanes × 16
+// column sets: 7/8 of them). TN is halved while the halved tile still covers N: at most one more
+// pipeline per tile a model's narrow layers use, each smaller (faster to compile) than the default.
+GemmTile narrow_rotate_tile(GemmTile t, int64_t N, uint32_t S) {
+  while (t.tn > 1 && int64_t(t.tn / 2) * S >= N) t.tn /= 2;
+  return t;
+}
+
 // X is read as vec4 texels (RGBA32F): rows must be whole texels.
 bool rotate_supported(const Context& ctx, int64_t K) { return ctx.caps().subgroup_basic && K % 4 == 0; }
 
@@ -274,6 +284,8 @@ void linear(Recorder& rec, const TensorView& x, const GemmWeight& w, const Tenso
   Context& ctx = rec.ctx();
   const auto& caps = ctx.caps();
   GemmPlan plan = gemm_plan(ctx, w.format, K, epi.residual != nullptr, x.dtype);
+  if (plan.kernel == GemmKernel::Rotate && !ctx.kernel_options().gemm_tile)  // a forced tile is kept
+    plan.tile = narrow_rotate_tile(plan.tile, N, plan.lanes);
   const bool x_f16 = x.dtype == DType::F16, y_f16 = y.dtype == DType::F16;
   // Chunks of 64 rows (128 with a 2-byte operand) keep every chunk offset a multiple of 256 bytes.
   const uint64_t xsize = dtype_size(x.dtype), ysize = dtype_size(y.dtype);
