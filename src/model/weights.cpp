@@ -115,10 +115,17 @@ const ops::GemmWeight& Weights::gemm(const std::string& name, quant::GemmLayout 
     if (placeholders_) {
       t = placeholder_gemm(name, layout);
     } else {
-      const auto w = quant::to_gemm_order(file_->to_f32(name), s, layout);
       const std::optional<quant::Scheme> p = override_ ? override_(name) : std::nullopt;
-      t = p ? upload_simulated(ctx_, *p, w, g[0], g[1], override_options_, name)
-            : ops::upload_weight_f32(ctx_, w.data(), g[0], g[1], name);
+      const io::TensorInfo& info = file_->info(name);
+      if (!p && layout == quant::GemmLayout::Linear && info.dtype == DType::F32) {
+        // Straight from the file's mapping into the device's order (ops::upload_weight_f32 reads
+        // it with memcpy only, so the mapping's alignment does not matter).
+        t = ops::upload_weight_f32(ctx_, reinterpret_cast<const float*>(file_->data(name).data()), g[0], g[1], name);
+      } else {
+        const auto w = quant::to_gemm_order(file_->to_f32(name), s, layout);
+        t = p ? upload_simulated(ctx_, *p, w, g[0], g[1], override_options_, name)
+              : ops::upload_weight_f32(ctx_, w.data(), g[0], g[1], name);
+      }
       file_->drop_pages(name);
     }
   }

@@ -63,7 +63,8 @@ std::vector<uint32_t> pack_rotated(const uint32_t* rows, int64_t N, int64_t row_
                                    int64_t* packed_row_words);
 
 // Host → device, in the device's order (see the top). Inputs are unpadded row-major [N, K]
-// values (int4: [N, ceil(K/2)] bytes). `name` labels the tensors in memory errors.
+// values (int4: [N, ceil(K/2)] bytes), at any alignment (read with memcpy: a file mapping will do). `name` labels
+// the tensors in memory errors.
 GemmWeightTensors upload_weight_f32(Context& ctx, const float* w, int64_t N, int64_t K, const std::string& name);
 GemmWeightTensors upload_weight_f16(Context& ctx, const uint16_t* w, int64_t N, int64_t K, const std::string& name);
 GemmWeightTensors upload_weight_i8(Context& ctx, const int8_t* q, const float* scale, const float* mean, int64_t N,

@@ -135,6 +135,11 @@ std::vector<WCase> cases() {
   v.push_back({F::I8G, "rotate", 33, 66, 200, Epi::BiasResidualGamma, 32});
   v.push_back({F::I8G, "tiled", 11, 23, 97, Epi::Bias, 32});  // K % 4 != 0
   v.push_back({F::I8G, "tiled", 7, 30, 300, Epi::BiasGelu, 128});
+  // Weights over 8 MiB are written into device memory on two threads (ops/gemm_weight.cpp), split
+  // at a row block: N not a multiple of the lanes, K with a partial texel / rotation block.
+  v.push_back({F::F32, "rotate", 3, 1101, 2052, Epi::Bias});
+  v.push_back({F::I8, "rotate", 3, 2101, 4100, Epi::Bias});
+  v.push_back({F::F32, "tiled", 3, 1101, 2053, Epi::Bias});
   return v;
 }
 
