@@ -5,8 +5,6 @@
 
 namespace vge {
 
-namespace {
-
 bool host_has_avx512() {
 #if defined(__x86_64__) && (defined(__GNUC__) || defined(__clang__))
   __builtin_cpu_init();
@@ -16,6 +14,8 @@ bool host_has_avx512() {
   return false;
 #endif
 }
+
+namespace {
 
 LlvmpipeWidth decide() {
   constexpr const char* kVar = "LP_NATIVE_VECTOR_WIDTH";

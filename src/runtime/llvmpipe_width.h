@@ -18,6 +18,9 @@ struct LlvmpipeWidth {
   std::string why;          // one line for `info`
 };
 
+// AVX-512 F, BW, DQ and VL (x86-64 with GCC/Clang; false elsewhere).
+bool host_has_avx512();
+
 // Idempotent; call before the first vkCreateInstance of the process (Instance does).
 const LlvmpipeWidth& choose_llvmpipe_vector_width();
 

@@ -6,19 +6,10 @@
 #include <string>
 
 #include "cli/reconstruct_test_util.h"
+#include "runtime/llvmpipe_width.h"
 
 namespace vge::test {
 namespace {
-
-bool host_has_avx512() {
-#if defined(__x86_64__)
-  __builtin_cpu_init();
-  return __builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512bw") &&
-         __builtin_cpu_supports("avx512dq") && __builtin_cpu_supports("avx512vl");
-#else
-  return false;
-#endif
-}
 
 struct Info {
   nlohmann::json width;
