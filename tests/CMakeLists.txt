@@ -30,6 +30,11 @@ vge_add_test(test_ops ops/test_elementwise.cpp ops/test_layer_norm.cpp ops/test_
          ops/test_corr_sample.cpp ops/test_large_bindings.cpp ops/test_kcenter.cpp ops/test_storage_reads.cpp)
 target_link_libraries(test_ops PRIVATE vge_ops vge_ops_ref vge_quant)
 target_link_libraries(test_runtime PRIVATE vge_ops vge_model)  # vge_model: test_weights_release
+# Weights uploaded as on a discrete GPU: through a host buffer and staging instead of straight into
+# mapped memory (ops/gemm_weight.cpp's two branches), every format and kernel.
+add_test(NAME GemmWeightsStaged.EveryFormatThroughStaging COMMAND test_ops --gtest_filter=Formats/GemmWeights.*)
+set_tests_properties(GemmWeightsStaged.EveryFormatThroughStaging PROPERTIES
+  ENVIRONMENT "VGGT_EDGE_VALIDATE=1;VGGT_EDGE_FORCE_STAGING=1")
 
 # --- evaluation issue tests ---
 # The attention kernel's non-default tiles: an odd number of query rows per workgroup and key
