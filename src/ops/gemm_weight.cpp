@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cstring>
+#include <memory>
 #include <thread>
 
 #if defined(__linux__)
@@ -64,24 +65,24 @@ GemmWeight::GemmWeight(const TensorView& w) {
 namespace {
 
 // Writes N rows of `row_bytes` into `dst` in the device's order, every word of it (padding as
-// zeros: device memory may hold an earlier weight's bytes), in one sequential pass over `dst`:
-//   lanes 0: plain rows of `row_words` words;
-//   lanes S: the rotate kernel's order, rows in blocks of S (N padded with zero rows), each row
-//            `packed_row_words` words, texel[((n/S)·ptexels + b·S + st)·S + n%S] = texel
+// zeros: device memory may hold an earlier weight's bytes), in one sequential pass over `dst`,
+// each destination row `dst_row_words` words:
+//   lanes 0: plain rows;
+//   lanes S: the rotate kernel's order, rows in blocks of S (N padded with zero rows), texel[((n/S)·ptexels + b·S + st)·S + n%S] = texel
 //            b·S + (st + n%S) mod S of row n (shaders/gemm_rotate.comp).
 // One pass straight from the file's mapping into mapped device memory is what keeps streaming
 // fp32 weights affordable: the copies and zero-fills of host staging vectors were half of it.
-void write_device_order(std::byte* dst, const std::byte* src, int64_t N, size_t row_bytes, int64_t row_words,
-                        uint32_t S, int64_t packed_row_words) {
+void write_device_order(std::byte* dst, const std::byte* src, int64_t N, size_t row_bytes, int64_t dst_row_words,
+                        uint32_t S) {
   if (S == 0) {
-    const size_t dst_row = size_t(row_words) * 4;
+    const size_t dst_row = size_t(dst_row_words) * 4;
     for (int64_t n = 0; n < N; ++n) {
       std::memcpy(dst + size_t(n) * dst_row, src + size_t(n) * row_bytes, row_bytes);
       std::memset(dst + size_t(n) * dst_row + row_bytes, 0, dst_row - row_bytes);
     }
     return;
   }
-  const int64_t ptexels = packed_row_words / 4, nblocks = (N + S - 1) / S;
+  const int64_t ptexels = dst_row_words / 4, nblocks = (N + S - 1) / S;
   const auto blocks = [&](int64_t nb0, int64_t nb1) {
     std::byte* out = dst + size_t(nb0 * ptexels * S) * 16;
     for (int64_t nb = nb0; nb < nb1; ++nb)
@@ -135,7 +136,7 @@ std::vector<uint32_t> pack_rotated(const uint32_t* rows, int64_t N, int64_t row_
   const int64_t nblocks = (N + S - 1) / S;
   std::vector<uint32_t> out(size_t(nblocks * S * *packed_row_words));
   write_device_order(reinterpret_cast<std::byte*>(out.data()), reinterpret_cast<const std::byte*>(rows), N,
-                     size_t(row_words) * 4, row_words, S, *packed_row_words);
+                     size_t(row_words) * 4, *packed_row_words, S);
   return out;
 }
 
@@ -168,14 +169,14 @@ Tensor upload_rows(Context& ctx, GemmWeight& w, const void* src, size_t row_byte
   const int64_t elems = row_words * 4 / int64_t(dtype_size(dtype));
   Tensor t(ctx, {n_rows, elems}, dtype, name);
   const auto* from = static_cast<const std::byte*>(src);
-  const int64_t plain_words = lanes ? w.row_words : row_words;
   if (std::byte* host = t.view().span.host) {
     prefault_for_writing(host, t.bytes());
-    write_device_order(host, from, w.N, row_bytes, plain_words, lanes, row_words);
+    write_device_order(host, from, w.N, row_bytes, row_words, lanes);
   } else {
-    std::vector<std::byte> staged(t.bytes());
-    write_device_order(staged.data(), from, w.N, row_bytes, plain_words, lanes, row_words);
-    t.upload(ctx, staged.data(), staged.size());
+    // Not zero-filled first: write_device_order writes every byte.
+    const auto staged = std::make_unique_for_overwrite<std::byte[]>(t.bytes());
+    write_device_order(staged.get(), from, w.N, row_bytes, row_words, lanes);
+    t.upload(ctx, staged.get(), t.bytes());
   }
   w.row_words = row_words;
   w.data = t.view().span;
