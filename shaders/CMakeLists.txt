@@ -2,7 +2,11 @@
 # vge_shaders (see cmake/EmbedShaders.cmake). Name = what ops ask the registry for: the op's
 # name (src/ops/<op>.cpp), with a suffix per variant.
 vggt_edge_shader(elementwise elementwise.comp)
+vggt_edge_shader(elementwise_v4 elementwise.comp DEFINES VEC4)  # whole vec4s: a, b as texels
+vggt_edge_shader(elementwise_v4_sr elementwise.comp DEFINES VEC4 STORAGE_READS)
 vggt_edge_shader(layer_norm layer_norm.comp)
+vggt_edge_shader(layer_norm_v4 layer_norm.comp DEFINES VEC4)  # C % 4 == 0: vec4s, x/weight/bias as texels
+vggt_edge_shader(layer_norm_v4_sr layer_norm.comp DEFINES VEC4 STORAGE_READS)
 vggt_edge_shader(softmax softmax.comp)
 vggt_edge_shader(gemm_f32 gemm.comp)
 vggt_edge_shader(gemm_f32_vec4 gemm.comp DEFINES VEC4)
@@ -47,14 +51,20 @@ vggt_edge_shader(qk_norm_rope qk_norm_rope.comp)
 vggt_edge_shader(patch_im2col patch_im2col.comp)
 vggt_edge_shader(assemble_tokens assemble_tokens.comp)
 vggt_edge_shader(copy_rows copy_rows.comp)
+vggt_edge_shader(copy_rows_v4 copy_rows.comp DEFINES VEC4)  # fp32, whole vec4s
 vggt_edge_shader(copy_rows_f32_f16 copy_rows.comp DEFINES DST_F16)
 vggt_edge_shader(copy_rows_f16_f32 copy_rows.comp DEFINES SRC_F16)
 vggt_edge_shader(adaln_modulate adaln_modulate.comp)
 vggt_edge_shader(conv2d conv2d.comp)  # its im2col; the GEMM does the rest
 vggt_edge_shader(conv2d_sr conv2d.comp DEFINES STORAGE_READS)
+vggt_edge_shader(conv2d_v4 conv2d.comp DEFINES VEC4)  # C % 4 == 0: vec4 segments
+vggt_edge_shader(conv2d_v4_sr conv2d.comp DEFINES VEC4 STORAGE_READS)
 vggt_edge_shader(conv_transpose2d conv_transpose2d.comp)  # its scatter after the GEMM
+vggt_edge_shader(conv_transpose2d_v4 conv_transpose2d.comp DEFINES VEC4)  # OC % 4 == 0
 vggt_edge_shader(resize_bilinear resize_bilinear.comp)
 vggt_edge_shader(resize_bilinear_sr resize_bilinear.comp DEFINES STORAGE_READS)
+vggt_edge_shader(resize_bilinear_v4 resize_bilinear.comp DEFINES VEC4)  # C % 4 == 0
+vggt_edge_shader(resize_bilinear_v4_sr resize_bilinear.comp DEFINES VEC4 STORAGE_READS)
 # --- track head --- CorrBlock pyramid, correlation lookup, query-feature sampling
 vggt_edge_shader(avg_pool2x2_nhwc avg_pool2x2_nhwc.comp)
 vggt_edge_shader(corr_sample corr_sample.comp)

@@ -5,12 +5,15 @@
 // weight permuted to [OC, KH, KW, C], Conv2d == linear(col, weight) in NHWC.
 // Reproduces: the unfold inside torch.nn.Conv2d (the DPT heads' 3×3 / stride-2 convs).
 //
-// Bindings:   0 x [F, H, W, C] fp32 texels (R32F: reads past maxStorageBufferRange; storage with STORAGE_READS)   1 col [rows, KH*KW*C] fp32
+// Bindings:   0 x [F, H, W, C] fp32 texels (R32F, RGBA32F with VEC4: reads past maxStorageBufferRange; storage
+//             with STORAGE_READS)   1 col [rows, KH*KW*C] fp32
 // Push:       Im2colPush { uint rows; uint row_first; uint H; uint W; uint C; uint OH; uint OW;
 //             uint KH; uint KW; uint stride; uint pad; }
 // Spec:       0 local_size_x
 // Dispatch:   x = ceil(rows*KH*KW / local_size_x), grid-stride loop; one invocation copies the C
 //             contiguous channels of one (pixel, ky, kx) segment.
+// VEC4 (C % 4 == 0, every model conv): the segment moves as C/4 vec4s, x read as RGBA32F texels
+// (C/4 fetches instead of C) and col written as vec4s: 2.5-3x the bandwidth of the float copy.
 // Why segments: lavapipe runs invocations as SIMD lanes and has no vector integer division, so the
 // seven div/mods of a per-element unravel cost more than the copy itself (0.16 GB/s measured in the
 // 1B profile); per segment they are paid once for C values.
@@ -20,7 +23,17 @@
 layout(local_size_x_id = 0) in;
 
 DECLARE_F32_INPUT(0, X)  // texels, or storage with STORAGE_READS
+#ifdef VEC4
+layout(std430, binding = 1) writeonly buffer Col { vec4 col[]; };  // indices in vec4s
+#define SEG_LEN (pc.C / 4u)
+#define SEG_READ(i) X_at4(i)
+#define ZERO vec4(0.0)
+#else
 layout(std430, binding = 1) writeonly buffer Col { float col[]; };
+#define SEG_LEN pc.C
+#define SEG_READ(i) X_at(i)
+#define ZERO 0.0
+#endif
 
 layout(push_constant) uniform Push {
   uint rows;
@@ -46,12 +59,13 @@ void main() {
     const uint f = r / (pc.OW * pc.OH);
     const int iy = int(oy * pc.stride + ky) - int(pc.pad);
     const int ix = int(ox * pc.stride + kx) - int(pc.pad);
-    const uint out0 = seg * pc.C;
+    const uint len = SEG_LEN;
+    const uint out0 = seg * len;
     if (iy >= 0 && ix >= 0 && iy < int(pc.H) && ix < int(pc.W)) {
-      const uint in0 = ((f * pc.H + uint(iy)) * pc.W + uint(ix)) * pc.C;
-      for (uint c = 0; c < pc.C; ++c) col[out0 + c] = X_at(in0 + c);
+      const uint in0 = ((f * pc.H + uint(iy)) * pc.W + uint(ix)) * len;
+      for (uint c = 0; c < len; ++c) col[out0 + c] = SEG_READ(in0 + c);
     } else {
-      for (uint c = 0; c < pc.C; ++c) col[out0 + c] = 0.0;
+      for (uint c = 0; c < len; ++c) col[out0 + c] = ZERO;
     }
   }
 }

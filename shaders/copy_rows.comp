@@ -15,10 +15,20 @@
 #endif
 layout(local_size_x_id = 0) in;
 
+#if defined(VEC4)
+// fp32 to fp32 with cols, strides and firsts multiples of 4 (all then count vec4s): one storage
+// access per 4 values, which on llvmpipe (a loop over the lanes per access) is ~4x less work.
+layout(std430, binding = 0) readonly buffer Src { vec4 src[]; };
+layout(std430, binding = 1) writeonly buffer Dst { vec4 dst[]; };
+#define STORE(v) (v)
+#define LOAD(i) src[i]
+#else
 #ifdef SRC_F16
 layout(std430, binding = 0) readonly buffer Src { float16_t src[]; };
+#define LOAD(i) float(src[i])
 #else
 layout(std430, binding = 0) readonly buffer Src { float src[]; };
+#define LOAD(i) src[i]
 #endif
 #ifdef DST_F16
 layout(std430, binding = 1) writeonly buffer Dst { float16_t dst[]; };
@@ -26,6 +36,7 @@ layout(std430, binding = 1) writeonly buffer Dst { float16_t dst[]; };
 #else
 layout(std430, binding = 1) writeonly buffer Dst { float dst[]; };
 #define STORE(v) (v)
+#endif
 #endif
 
 layout(push_constant) uniform Push {
@@ -42,6 +53,6 @@ void main() {
   const uint stride = gl_NumWorkGroups.x * gl_WorkGroupSize.x;
   for (uint i = gl_GlobalInvocationID.x; i < total; i += stride) {
     const uint r = i / pc.cols, c = i % pc.cols;
-    dst[pc.dst_first + r * pc.dst_stride + c] = STORE(float(src[pc.src_first + r * pc.src_stride + c]));
+    dst[pc.dst_first + r * pc.dst_stride + c] = STORE(LOAD(pc.src_first + r * pc.src_stride + c));
   }
 }

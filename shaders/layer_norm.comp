@@ -10,13 +10,38 @@
 // Dispatch:   x = min(rows, maxComputeWorkGroupCount.x); workgroups loop over rows.
 // Two passes over the row (mean, then centred variance) as torch does for accuracy.
 #extension GL_KHR_shader_subgroup_arithmetic : require
+#extension GL_EXT_samplerless_texture_functions : require  // textureBuffer (samplerBuffer: invalid in SPIR-V 1.6)
+#extension GL_GOOGLE_include_directive : require
+#include "common/operand_reads.glsl"
 
 layout(local_size_x_id = 0) in;
 
+#ifdef VEC4
+// C % 4 == 0 and rows on whole vec4s: x, weight, bias read as RGBA32F texels (storage vec4s with
+// STORAGE_READS), y written as vec4s; C, x_first, y_first then count vec4s. On llvmpipe every
+// storage access loops over the lanes: 4 floats per access instead of 1.
+DECLARE_F32_INPUT(0, X)
+DECLARE_F32_INPUT(1, W)
+DECLARE_F32_INPUT(2, Bi)
+layout(std430, binding = 3) writeonly buffer Y { vec4 y[]; };
+#define VALUE vec4
+#define LOAD_X(i) X_at4(i)
+#define LOAD_W(i) W_at4(i)
+#define LOAD_B(i) Bi_at4(i)
+#define ELEMENTS(c) (4u * (c))
+float hsum(vec4 v) { return (v.x + v.y) + (v.z + v.w); }
+#else
 layout(std430, binding = 0) readonly buffer X { float x[]; };
 layout(std430, binding = 1) readonly buffer W { float w[]; };
 layout(std430, binding = 2) readonly buffer Bi { float bias[]; };
 layout(std430, binding = 3) writeonly buffer Y { float y[]; };
+#define VALUE float
+#define LOAD_X(i) x[i]
+#define LOAD_W(i) w[i]
+#define LOAD_B(i) bias[i]
+#define ELEMENTS(c) (c)
+float hsum(float v) { return v; }
+#endif
 
 layout(push_constant) uniform Push {
   uint rows;
@@ -30,20 +55,21 @@ layout(push_constant) uniform Push {
 void main() {
   const uint lane = gl_SubgroupInvocationID;
   const uint lanes = gl_SubgroupSize;
+  const float n = float(ELEMENTS(pc.C));  // pc.C counts vec4s with VEC4
   for (uint row = gl_WorkGroupID.x; row < pc.rows; row += gl_NumWorkGroups.x) {
     const uint base = pc.x_first + row * pc.C, ybase = pc.y_first + row * pc.C;
-    float s = 0.0;
-    for (uint c = lane; c < pc.C; c += lanes) s += x[base + c];
-    const float mean = subgroupAdd(s) / float(pc.C);
-    float v = 0.0;
+    VALUE s = VALUE(0.0);
+    for (uint c = lane; c < pc.C; c += lanes) s += LOAD_X(base + c);
+    const float mean = subgroupAdd(hsum(s)) / n;
+    VALUE v = VALUE(0.0);
     for (uint c = lane; c < pc.C; c += lanes) {
-      float d = x[base + c] - mean;
+      const VALUE d = LOAD_X(base + c) - mean;
       v += d * d;
     }
-    const float rstd = inversesqrt(subgroupAdd(v) / float(pc.C) + pc.eps);
+    const float rstd = inversesqrt(subgroupAdd(hsum(v)) / n + pc.eps);
     for (uint c = lane; c < pc.C; c += lanes) {
-      float t = (x[base + c] - mean) * rstd;
-      y[ybase + c] = pc.affine != 0u ? t * w[c] + bias[c] : t;
+      const VALUE t = (LOAD_X(base + c) - mean) * rstd;
+      y[ybase + c] = pc.affine != 0u ? t * LOAD_W(c) + LOAD_B(c) : t;
     }
   }
 }

@@ -4,7 +4,7 @@
 // Reproduces: F.interpolate(x, size, mode="bilinear", align_corners=True) (every resize of
 // the DPT heads, via custom_interpolate), on NHWC data.
 //
-// Bindings:   0 x [F, IH, IW, C] fp32 texels (R32F; storage with STORAGE_READS)   1 y: pixels [first, first + count) of [F, OH, OW, C]
+// Bindings:   0 x [F, IH, IW, C] fp32 texels (R32F, RGBA32F with VEC4; storage with STORAGE_READS)   1 y: pixels [first, first + count) of [F, OH, OW, C]
 // Push:       ResizePush { uint F; uint IH; uint IW; uint OH; uint OW; uint C; float sy; float sx; uint first; uint count;
 //             uint y_first; } (one dispatch per chunk of output pixels, ops/row_chunks.h: `first` = the chunk's
 //             first pixel in the output, y_first = its float index in binding 1)
@@ -18,7 +18,16 @@
 layout(local_size_x_id = 0) in;
 
 DECLARE_F32_INPUT(0, X)  // texels, or storage with STORAGE_READS
+#ifdef VEC4
+// C % 4 == 0: channels move as vec4s (x as RGBA32F texels, C and y_first then count vec4s).
+layout(std430, binding = 1) writeonly buffer Y { vec4 y[]; };
+#define VALUE vec4
+#define LOAD_X(i) X_at4(i)
+#else
 layout(std430, binding = 1) writeonly buffer Y { float y[]; };
+#define VALUE float
+#define LOAD_X(i) X_at(i)
+#endif
 
 layout(push_constant) uniform Push {
   uint F, IH, IW, OH, OW, C;
@@ -43,8 +52,8 @@ void main() {
     const uint p10 = (base + y1 * pc.IW + x0) * pc.C, p11 = (base + y1 * pc.IW + x1) * pc.C;
     const uint out0 = pc.y_first + j * pc.C;
     for (uint c = 0u; c < pc.C; ++c) {
-      const float v00 = X_at(p00 + c), v01 = X_at(p01 + c);
-      const float v10 = X_at(p10 + c), v11 = X_at(p11 + c);
+      const VALUE v00 = LOAD_X(p00 + c), v01 = LOAD_X(p01 + c);
+      const VALUE v10 = LOAD_X(p10 + c), v11 = LOAD_X(p11 + c);
       // torch: h0lambda * (w0lambda * v00 + w1lambda * v01) + h1lambda * (w0lambda * v10 + w1lambda * v11)
       y[out0 + c] = (1.0 - ly) * ((1.0 - lx) * v00 + lx * v01) + ly * ((1.0 - lx) * v10 + lx * v11);
     }

@@ -44,8 +44,11 @@ void conv2d(Recorder& rec, const TensorView& x, const GemmWeight& weight, const 
   // im2col reads x whole through a texel buffer: frames go in chunks that fit one (a DPT head's
   // full-resolution map is 137 MB per 518² frame, 8 frames 1.1 GB). Where one frame is larger
   // than a texel view (maxTexelBufferElements), through a storage buffer, chunked to fit that.
-  const bool storage_reads = !texel_view_fits(ctx, uint64_t(H * W * C) * 4, VK_FORMAT_R32_SFLOAT);
-  const VkFormat xfmt = storage_reads ? VK_FORMAT_UNDEFINED : VK_FORMAT_R32_SFLOAT;
+  // C % 4 == 0 (every conv of the model) copies vec4s: x read as RGBA32F texels.
+  const bool vec4 = C % 4 == 0;
+  const VkFormat texel = vec4 ? VK_FORMAT_R32G32B32A32_SFLOAT : VK_FORMAT_R32_SFLOAT;
+  const bool storage_reads = !texel_view_fits(ctx, uint64_t(H * W * C) * 4, texel);
+  const VkFormat xfmt = storage_reads ? VK_FORMAT_UNDEFINED : texel;
   const auto frames = row_chunks(ctx, "conv2d", F, {rows_of("x", x.reshaped({F, H * W * C}), xfmt)});
   if (frames.size() > 1) {
     for (const RowChunk& c : frames)
@@ -55,7 +58,7 @@ void conv2d(Recorder& rec, const TensorView& x, const GemmWeight& weight, const 
   int64_t chunk = std::max<int64_t>(1, int64_t(kColumnBytes / 4) / K);
   if (chunk >= 64) chunk -= chunk % 64;
   chunk = std::min(chunk, rows);
-  const Kernel& k = ctx.kernel({std::string("conv2d") + reads_suffix(storage_reads),
+  const Kernel& k = ctx.kernel({std::string(vec4 ? "conv2d_v4" : "conv2d") + reads_suffix(storage_reads),
                                 {read_binding(storage_reads), BindingKind::Storage}, sizeof(Im2colPush), {kLocal}});
   const TensorView y2 = y.reshaped({rows, OC});
   // One column buffer serves every chunk: the recorder's barrier between consecutive
@@ -66,7 +69,7 @@ void conv2d(Recorder& rec, const TensorView& x, const GemmWeight& weight, const 
     const TensorView cv = col.view().rows(0, n);
     Im2colPush p{uint32_t(n), uint32_t(r0), uint32_t(H), uint32_t(W), uint32_t(C), uint32_t(OH), uint32_t(OW),
                  uint32_t(s.kh), uint32_t(s.kw), uint32_t(s.stride), uint32_t(s.pad)};
-    rec.dispatch(k, {Binding(x.span, VK_FORMAT_R32_SFLOAT), cv.span}, p, {grid_groups(ctx, n * s.kh * s.kw, kLocal)},
+    rec.dispatch(k, {Binding(x.span, texel), cv.span}, p, {grid_groups(ctx, n * s.kh * s.kw, kLocal)},
                  {"im2col", shape_string(x.shape), 0, 8.0 * n * K});
     linear(rec, cv, weight, bias, y2.rows(r0, n), act);
   }

@@ -44,15 +44,21 @@ void conv_transpose2d(Recorder& rec, const TensorView& x, const GemmWeight& weig
                  {rows_of("x", x.reshaped({F, h * w * C})), rows_of("y", y.reshaped({F, frame_floats}))});
   const int64_t chunk = chunks.front().rows;
   Tensor tmp(ctx, {chunk * h * w, k * k * OC}, DType::F32, "conv_transpose2d.gemm");
-  const Kernel& kern = ctx.kernel({"conv_transpose2d", {BindingKind::Storage, BindingKind::Storage}, sizeof(PixelShufflePush), {kLocal}});
+  auto kernel = [&](bool vec4) -> const Kernel& {
+    return ctx.kernel({vec4 ? "conv_transpose2d_v4" : "conv_transpose2d", {BindingKind::Storage, BindingKind::Storage},
+                       sizeof(PixelShufflePush), {kLocal}});
+  };
   // One scratch buffer serves every chunk: the recorder's barrier between dispatches orders
   // chunk i's scatter read before chunk i+1's GEMM write.
   for (const RowChunk& c : chunks) {
     const int64_t f0 = c.first_row, n = c.rows;
     const TensorView t = tmp.view().rows(0, n * h * w);
     linear(rec, x.rows(f0, n).reshaped({n * h * w, C}), weight, bias, t);
-    PixelShufflePush p{uint32_t(n), uint32_t(h), uint32_t(w), uint32_t(k), uint32_t(OC), uint32_t(c[1].first)};
-    rec.dispatch(kern, {t.span, c[1].span}, p, {grid_groups(ctx, n * frame_floats, kLocal)},
+    // Segments of OC % 4 == 0 values move as vec4s where the output chunk starts on one.
+    const bool vec4 = OC % 4 == 0 && c[1].first % 4 == 0;
+    const uint32_t q = vec4 ? 4 : 1;
+    PixelShufflePush p{uint32_t(n), uint32_t(h), uint32_t(w), uint32_t(k), uint32_t(OC / q), uint32_t(c[1].first / q)};
+    rec.dispatch(kernel(vec4), {t.span, c[1].span}, p, {grid_groups(ctx, n * h * w * k * k, kLocal)},
                  {"pixel_shuffle", shape_string({n, h * k, w * k, OC}), 0, 8.0 * n * frame_floats});
   }
   rec.hold(std::move(tmp));

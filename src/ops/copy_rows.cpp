@@ -22,13 +22,18 @@ void copy_rows(Recorder& rec, const TensorView& src, int64_t src_first, int64_t 
   require(dst_first + (rows - 1) * dst_stride + cols <= dst.numel(), "copy_rows", "destination range out of bounds");
   Context& ctx = rec.ctx();
   const char* shader = src.dtype == DType::F16 ? "copy_rows_f16_f32" : dst.dtype == DType::F16 ? "copy_rows_f32_f16" : "copy_rows";
-  const Kernel& k = storage_kernel(ctx, shader, 2, sizeof(CopyRowsPush), kLocal);
+  const bool f32 = src.dtype == DType::F32 && dst.dtype == DType::F32;
+  const bool whole_vec4s = f32 && cols % 4 == 0 && src_stride % 4 == 0 && dst_stride % 4 == 0;
   for (const RowChunk& c : row_chunks(ctx, "copy_rows", rows,
                                       {RowOperand{"src", src, src_first, src_stride, cols},
                                        RowOperand{"dst", dst, dst_first, dst_stride, cols}})) {
-    CopyRowsPush p{uint32_t(c.rows), uint32_t(cols), uint32_t(c[0].first), uint32_t(src_stride), uint32_t(c[1].first),
-                   uint32_t(dst_stride)};
-    rec.dispatch(k, {c[0].span, c[1].span}, p, {grid_groups(ctx, c.rows * cols, kLocal)},
+    // fp32 rows of whole vec4s on both sides are copied as vec4s (shaders/copy_rows.comp).
+    const bool vec4 = whole_vec4s && c[0].first % 4 == 0 && c[1].first % 4 == 0;
+    const uint32_t q = vec4 ? 4 : 1;
+    const Kernel& k = storage_kernel(ctx, vec4 ? "copy_rows_v4" : shader, 2, sizeof(CopyRowsPush), kLocal);
+    CopyRowsPush p{uint32_t(c.rows), uint32_t(cols / q), uint32_t(c[0].first / q), uint32_t(src_stride / q),
+                   uint32_t(c[1].first / q), uint32_t(dst_stride / q)};
+    rec.dispatch(k, {c[0].span, c[1].span}, p, {grid_groups(ctx, c.rows * cols / q, kLocal)},
                  {"copy_rows", std::to_string(rows) + "x" + std::to_string(cols),
                   0, double(dtype_size(src.dtype) + dtype_size(dst.dtype)) * c.rows * cols});
   }

@@ -1,6 +1,7 @@
 #include "ops/elementwise.h"
 
 #include "ops/common.h"
+#include "ops/operand_reads.h"
 #include "ops/row_chunks.h"
 
 namespace vge::ops {
@@ -36,10 +37,6 @@ void run(Recorder& rec, Elementwise op, const TensorView& a, const TensorView* b
   }
   Context& ctx = rec.ctx();
   const uint32_t local = 64;
-  const Kernel& k = ctx.kernel({"elementwise",
-                                {BindingKind::Storage, BindingKind::Storage, BindingKind::Storage},
-                                sizeof(ElementwisePush),
-                                {local, static_cast<uint32_t>(op)}});
   const int64_t total = a.numel();
   if (total == 0) return;  // nothing to bind: Vulkan ranges must be non-empty
   // A broadcast operand larger than one binding (a full-resolution pos embed of the DPT head,
@@ -50,17 +47,38 @@ void run(Recorder& rec, Elementwise op, const TensorView& a, const TensorView* b
     for (int64_t r = 0; r < reps; ++r) run(rec, op, a2.rows(r, 1).reshaped({b_len}), &b1, alpha, y2.rows(r, 1).reshaped({b_len}));
     return;
   }
-  // Chunks are whole multiples of b's length, so the broadcast index restarts at 0 in each;
-  // a b as large as a (no broadcast) is split with it.
   const bool b_whole = b && b_len == total;
+  const bool broadcast = b && !b_whole;
+  // Whole vec4s where the sizes allow (every model tensor): see the shader. a and b as texels
+  // unless the device's texel views are smaller than its storage bindings (Mali's 1 MiB minimum).
+  const bool vec4 = total % 4 == 0 && (!broadcast || b_len % 4 == 0);
+  const bool storage_reads = texel_views_smaller_than_storage(ctx);
+  const VkFormat texel = vec4 && !storage_reads ? VK_FORMAT_R32G32B32A32_SFLOAT : VK_FORMAT_UNDEFINED;
+  const std::vector<uint32_t> spec{local, static_cast<uint32_t>(op), broadcast ? 1u : 0u};
+  const BindingKind read = vec4 ? read_binding(storage_reads) : BindingKind::Storage;
+  const Kernel& k = ctx.kernel({vec4 ? std::string("elementwise_v4") + reads_suffix(storage_reads) : std::string("elementwise"),
+                                {read, read, BindingKind::Storage}, sizeof(ElementwisePush), spec});
+  // Chunks are whole multiples of b's length, so the broadcast index restarts at 0 in each;
+  // a b as large as a (no broadcast) is split with it; vec4 chunks hold whole vec4s.
   const TensorView a1 = a.reshaped({total, 1}), y1 = y.reshaped({total, 1});
-  const RowOperand b_rows = !b ? whole("b (unused)", TensorView{a.span, {1}, DType::F32}) : b_whole ? rows_of("b", b->reshaped({total, 1})) : whole("b", *b);
-  for (const RowChunk& c : row_chunks(ctx, name, total, {rows_of("a", a1), b_rows, rows_of("y", y1)},
-                                      b && !b_whole ? b_len : 1)) {
-    ElementwisePush push{uint32_t(c.rows), uint32_t(b_whole ? c.rows : b_len), alpha, uint32_t(c[0].first),
-                         uint32_t(c[1].first), uint32_t(c[2].first)};
-    rec.dispatch(k, {c[0].span, c[1].span, c[2].span}, push, {grid_groups(ctx, c.rows, local)},
-                 {name, shape_string(a.shape), double(c.rows), double(c.rows) * 4.0 * (b ? 3 : 2)});
+  const RowOperand b_rows = !b ? whole("b (unused)", TensorView{a.span, {1}, DType::F32}, texel)
+                            : b_whole ? rows_of("b", b->reshaped({total, 1}), texel)
+                                      : whole("b", *b, texel);
+  const int64_t granule = broadcast ? b_len : vec4 ? 4 : 1;
+  for (const RowChunk& c : row_chunks(ctx, name, total, {rows_of("a", a1, texel), b_rows, rows_of("y", y1)}, granule)) {
+    // A view that starts inside a vec4 (a tensor's rows at an odd offset) takes the float kernel.
+    const bool aligned = vec4 && c[0].first % 4 == 0 && c[1].first % 4 == 0 && c[2].first % 4 == 0;
+    const Kernel& kc = aligned || !vec4 ? k
+                                        : ctx.kernel({"elementwise", {BindingKind::Storage, BindingKind::Storage, BindingKind::Storage},
+                                                      sizeof(ElementwisePush), spec});
+    const uint32_t q = aligned ? 4 : 1;
+    const int64_t n = c.rows;
+    ElementwisePush push{uint32_t(n / q), uint32_t((b_whole ? n : b_len) / q), alpha, uint32_t(c[0].first / q),
+                         uint32_t(c[1].first / q), uint32_t(c[2].first / q)};
+    auto bind = [&](int i) { return aligned ? Binding(c[i].span, texel) : Binding(c[i].span); };
+    // Unary ops bind a again where b would be (an aligned binding the shader never reads).
+    rec.dispatch(kc, {bind(0), b ? bind(1) : bind(0), c[2].span}, push, {grid_groups(ctx, n / q, local)},
+                 {name, shape_string(a.shape), double(n), double(n) * 4.0 * (b ? 3 : 2)});
   }
 }
 

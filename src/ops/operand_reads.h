@@ -17,6 +17,12 @@ inline bool texel_view_fits(const Context& ctx, uint64_t bytes, VkFormat format)
   return bytes / texel_format_bytes(format) <= ctx.caps().max_texel_buffer_elements;
 }
 
+// For ops that bind whole tensors' rows (chunked by ops/row_chunks.h either way): texel views unless
+// the device's are smaller than its storage bindings (Mali's 1 MiB minimum would split every tensor).
+inline bool texel_views_smaller_than_storage(const Context& ctx) {
+  return uint64_t(ctx.caps().max_texel_buffer_elements) * 16 < uint64_t(ctx.caps().max_storage_buffer_range);
+}
+
 inline BindingKind read_binding(bool storage_reads) {
   return storage_reads ? BindingKind::Storage : BindingKind::UniformTexel;
 }

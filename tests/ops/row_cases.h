@@ -18,7 +18,8 @@ inline std::string row_name(const ::testing::TestParamInfo<RowCase>& p) {
   return "rows" + std::to_string(p.param.rows) + "_C" + std::to_string(p.param.C);
 }
 inline const auto kRowCases = ::testing::Values(RowCase{1, 1}, RowCase{1, 3}, RowCase{3, 7}, RowCase{33, 64},
-                                                RowCase{257, 33}, RowCase{5, 1025}, RowCase{17, 1024});
+                                                RowCase{257, 33}, RowCase{5, 1025}, RowCase{17, 1024},
+                                                RowCase{9, 772});  // C % 4 == 0: the vec4 kernels
 
 // Seeded random shapes next to the fixed lists: odd row counts and widths (the seed is logged
 // by test_seed(), each shape by SCOPED_TRACE).

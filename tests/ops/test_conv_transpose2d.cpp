@@ -11,8 +11,10 @@ namespace {
 
 TEST(ConvTranspose2d, KernelEqualsStride) {
   Context& ctx = context();
+  // OC = 7 scatters floats, OC = 12 vec4s.
+  for (const int64_t OC : {7, 12})
   for (int64_t k : {4, 2}) {
-    const int64_t F = 2, C = 5, H = 3, W = 4, OC = 7;
+    const int64_t F = 2, C = 5, H = 3, W = 4;
     auto x = random_floats(F * C * H * W, test_seed() + uint32_t(k)), w = random_floats(C * OC * k * k, test_seed() + 9),
          b = random_floats(OC, test_seed() + 10);
     auto xh = ref::nchw_to_nhwc(x, F, C, H, W);
@@ -25,7 +27,8 @@ TEST(ConvTranspose2d, KernelEqualsStride) {
     ops::conv_transpose2d(rec, tx, tw, &bv, k, ty);
     rec.run();
     auto want = ref::conv_transpose2d_nchw(x, F, C, H, W, w, b, OC, k);
-    expect_close(ref::nhwc_to_nchw(ty.to_host(), F, H * k, W * k, OC), want, 1e-5, 1e-12, "k=" + std::to_string(k));
+    expect_close(ref::nhwc_to_nchw(ty.to_host(), F, H * k, W * k, OC), want, 1e-5, 1e-12,
+                 "k=" + std::to_string(k) + " OC=" + std::to_string(OC));
     EXPECT_EQ(ty.corrupted_guards(), 0u);
   }
 }

@@ -17,8 +17,8 @@ TEST_P(ElementwiseT, BinaryWithBroadcast) {
   Context& ctx = context();
   const uint32_t seed = test_seed();
   // add/mul/scale at exactly n elements (1, 257, 1025 … included); the broadcast case adds one row of
-  // length 3 over n/3 rows (n rounded down to a multiple of 3, at least one row).
-  const int64_t rows = std::max<int64_t>(n / 3, 1), len = 3, total = rows * len;
+  // length 3 (8 where n is a multiple of 4: the vec4 kernel) over n/len rows (at least one row).
+  const int64_t len = n % 4 == 0 ? 8 : 3, rows = std::max<int64_t>(n / len, 1), total = rows * len;
   auto ah = random_floats(n, seed), bh = random_floats(n, seed + 1), rh = random_floats(len, seed + 2),
        ch = random_floats(total, seed + 3);
   GuardedTensor a(ctx, {n}, &ah), b(ctx, {n}, &bh), sum(ctx, {n}), prod(ctx, {n}), scaled(ctx, {n}),
@@ -71,7 +71,26 @@ TEST_P(ElementwiseT, Activations) {
   EXPECT_EQ(gelu.corrupted_guards() + relu.corrupted_guards() + ex.corrupted_guards() + sig.corrupted_guards(), 0u);
 }
 
-INSTANTIATE_TEST_SUITE_P(Sizes, ElementwiseT, ::testing::Values(1, 3, 33, 257, 1025, 100003));
+// Multiples of 4 run the vec4 kernel, the others the float one.
+INSTANTIATE_TEST_SUITE_P(Sizes, ElementwiseT, ::testing::Values(1, 3, 4, 33, 257, 1025, 1028, 100003, 100004));
+
+TEST(ElementwiseVec4, ViewsThatStartInsideAVec4TakeTheFloatKernel) {
+  // a, b and y one element into their tensors: sizes allow vec4s, the offsets do not.
+  Context& ctx = context();
+  const int64_t n = 4004;
+  auto ah = random_floats(n + 1, test_seed()), bh = random_floats(n + 1, test_seed() + 1);
+  Tensor a = Tensor::from_host(ctx, {n + 1, 1}, ah.data(), "a"), b = Tensor::from_host(ctx, {n + 1, 1}, bh.data(), "b");
+  Tensor y(ctx, {n + 1, 1}, DType::F32, "y"), g(ctx, {n + 1, 1}, DType::F32, "g");
+  Recorder rec(ctx);
+  ops::add(rec, a.view().rows(1, n).reshaped({n}), b.view().rows(1, n).reshaped({n}), y.view().rows(1, n).reshaped({n}));
+  ops::unary(rec, ops::Elementwise::Relu, a.view().rows(1, n).reshaped({n}), g.view().rows(1, n).reshaped({n}));
+  rec.run();
+  const auto yh = y.to_host(ctx), gh = g.to_host(ctx);
+  for (int64_t i = 1; i <= n; ++i) {
+    ASSERT_EQ(yh[i], ah[i] + bh[i]) << "add at " << i;
+    ASSERT_EQ(gh[i], std::max(ah[i], 0.f)) << "relu at " << i;
+  }
+}
 
 TEST(ElementwiseGelu, IsTheErfFormNotTanh) {
   // At x = -3 the erf GELU is -0.0040497; the tanh approximation gives -0.0036374.

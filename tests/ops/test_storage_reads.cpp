@@ -14,8 +14,10 @@
 #include "gemm_test_support.h"
 #include "ops/attention.h"
 #include "ops/conv2d.h"
+#include "ops/elementwise.h"
 #include "ops/gemm.h"
 #include "ops/kcenter.h"
+#include "ops/layer_norm.h"
 #include "ops/ref/reference.h"
 #include "ops/resize_bilinear.h"
 #include "support/test_data.h"
@@ -98,8 +100,8 @@ TEST_F(StorageReads, AttentionConvResizeKCenter) {
     expect_close(to.to_host(), want, 2e-6, 1e-11, "attention_sr");
     EXPECT_TRUE(built("attention_sr"));
   }
-  {  // conv2d 3x3 stride 2 (its im2col) on NHWC
-    const int64_t F = 2, Cin = 5, Hh = 9, W = 7, OC = 6, k = 3, stride = 2, pad = 1;
+  for (const int64_t Cin : {5, 8}) {  // conv2d 3x3 stride 2 (its im2col) on NHWC; Cin = 8: vec4 segments
+    const int64_t F = 2, Hh = 9, W = 7, OC = 6, k = 3, stride = 2, pad = 1;
     const int64_t OH = (Hh + 2 * pad - k) / stride + 1, OW = (W + 2 * pad - k) / stride + 1;
     auto x = random_floats(F * Cin * Hh * W, seed + 1), w = random_floats(OC * Cin * k * k, seed + 2),
          b = random_floats(OC, seed + 3);
@@ -113,10 +115,10 @@ TEST_F(StorageReads, AttentionConvResizeKCenter) {
     rec.run();
     const auto want = ref::conv2d_nchw(x, F, Cin, Hh, W, w, b, OC, k, k, stride, pad);
     expect_close(ref::nhwc_to_nchw(ty.to_host(), F, OH, OW, OC), want, 2e-6 * Cin * k * k, 1e-11, "conv2d_sr");
-    EXPECT_TRUE(built("conv2d_sr"));
+    EXPECT_TRUE(built(Cin % 4 == 0 ? "conv2d_v4_sr" : "conv2d_sr"));
   }
-  {  // bilinear resize 9x7 -> 13x5, 3 channels
-    const int64_t F = 2, Cc = 3, IH = 9, IW = 7, OH = 13, OW = 5;
+  for (const int64_t Cc : {3, 8}) {  // bilinear resize 9x7 -> 13x5; 8 channels: vec4s
+    const int64_t F = 2, IH = 9, IW = 7, OH = 13, OW = 5;
     auto x = random_floats(F * Cc * IH * IW, seed + 4);
     auto xh = ref::nchw_to_nhwc(x, F, Cc, IH, IW);
     GuardedTensor tx(ctx, {F, IH, IW, Cc}, &xh), ty(ctx, {F, OH, OW, Cc});
@@ -125,7 +127,24 @@ TEST_F(StorageReads, AttentionConvResizeKCenter) {
     rec.run();
     const auto want = ref::resize_bilinear_nchw(x, F, Cc, IH, IW, OH, OW);
     expect_close(ref::nhwc_to_nchw(ty.to_host(), F, OH, OW, Cc), want, 5e-6, 1e-12, "resize_bilinear_sr");
-    EXPECT_TRUE(built("resize_bilinear_sr"));
+    EXPECT_TRUE(built(Cc % 4 == 0 ? "resize_bilinear_v4_sr" : "resize_bilinear_sr"));
+  }
+  {  // LayerNorm and add on whole vec4s: their storage-read vec4 variants
+    const int64_t rows = 7, C = 36;
+    auto x = random_floats(rows * C, seed + 5), w = random_floats(C, seed + 6), b = random_floats(C, seed + 7);
+    GuardedTensor tx(ctx, {rows, C}, &x), tw(ctx, {C}, &w), tb(ctx, {C}, &b), ty(ctx, {rows, C}), ts(ctx, {rows, C});
+    Recorder rec(ctx);
+    const TensorView wv = tw.view(), bv = tb.view();
+    ops::layer_norm(rec, tx, &wv, &bv, 1e-6f, ty);
+    ops::add(rec, tx, tb.view(), ts);  // b broadcast over the rows
+    rec.run();
+    std::vector<float> want(rows * C), want_sum(rows * C);
+    ref::layer_norm(x, w, b, rows, C, 1e-6f, want);
+    for (int64_t i = 0; i < rows * C; ++i) want_sum[i] = x[i] + b[i % C];
+    expect_close(ty.to_host(), want, 2e-5, 1e-11, "layer_norm_v4_sr");
+    expect_close(ts.to_host(), want_sum, 0, 0, "elementwise_v4_sr");
+    EXPECT_TRUE(built("layer_norm_v4_sr"));
+    EXPECT_TRUE(built("elementwise_v4_sr"));
   }
   for (const int64_t D : {12, 7}) {  // kcenter: vec4 rows and scalar rows
     const int64_t n = 41, kk = 5;
