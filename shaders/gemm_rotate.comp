@@ -211,17 +211,28 @@ void main() {
   for (uint c0 = whole; c0 < chunks; c0 += S)
     for (uint s = 0; s < S; ++s) step(c0, s, true);
 
-  for (uint r = 0; r < TM; ++r) {
-    const uint m = m0 + r;
-    for (uint j = 0; j < TN; ++j) {
-      const uint n = n0 + j * S + lane;
+  // The epilogue column by column: each column's operands (bias, γ, the int8 scale and mean) are
+  // loaded once for the TM rows, each row's Σk X once for the TN columns.
+#ifdef WFMT_I8
+  float rsum[TM];
+  for (uint r = 0; r < TM; ++r)
+    rsum[r] = (pc.flags & GEMM_HAS_MEAN) != 0u ? row_sums[min(m0 + r, pc.M - 1u)] : 0.0;
+#endif
+  for (uint j = 0; j < TN; ++j) {
+    const uint n = n0 + j * S + lane;
+    const GemmColumn col = gemm_column(ncol[j]);
+#ifdef WFMT_I8
+    const float scale = chan[ncol[j]];
+    const float mean = (pc.flags & GEMM_HAS_MEAN) != 0u ? chan[pc.N + ncol[j]] : 0.0;
+#endif
+    for (uint r = 0; r < TM; ++r) {
+      const uint m = m0 + r;
       if (m >= pc.M || n >= pc.N) continue;
       float v = acc[r][j];
 #ifdef WFMT_I8
-      v *= chan[n];
-      if ((pc.flags & GEMM_HAS_MEAN) != 0u) v = fma(chan[pc.N + n], row_sums[m], v);
+      v = fma(mean, rsum[r], v * scale);
 #endif
-      gemm_store(m, n, v);
+      gemm_store_column(m, n, v, col);
     }
   }
 }
