@@ -48,6 +48,7 @@ vggt_edge_shader(kcenter_f32_vec4_sr kcenter.comp DEFINES VEC4 STORAGE_READS)
 vggt_edge_shader(attention attention.comp)
 vggt_edge_shader(attention_sr attention.comp DEFINES STORAGE_READS)
 vggt_edge_shader(qk_norm_rope qk_norm_rope.comp)
+vggt_edge_shader(qk_norm_rope_v4 qk_norm_rope.comp DEFINES VEC4)  # head_dim % 16 == 0
 vggt_edge_shader(patch_im2col patch_im2col.comp)
 vggt_edge_shader(assemble_tokens assemble_tokens.comp)
 vggt_edge_shader(copy_rows copy_rows.comp)

@@ -23,12 +23,23 @@
 // Spec:       0 local_size_x
 // Dispatch:   x = ceil(tokens * heads * 2 / local_size_x) (one invocation per token, head, q|k),
 //             once per chunk of tokens (ops/row_chunks.h)
+// VEC4 (head_dim % 16 == 0, so each quarter of a head is whole vec4s; qkv_first % 4 == 0): no
+// per-lane array (llvmpipe keeps a dynamically indexed one in scratch memory, loaded and stored
+// lane by lane); the head is read three times as vec4s (sum, centred variance, then normalise +
+// rotate + store), all from L1. Indices into qkv, the norms and the table then count vec4s.
 layout(local_size_x_id = 0) in;
 
+#ifdef VEC4
+layout(std430, binding = 0) buffer QKV { vec4 qkv[]; };
+layout(std430, binding = 1) readonly buffer QN { vec4 qn[]; };
+layout(std430, binding = 2) readonly buffer KN { vec4 kn[]; };
+layout(std430, binding = 3) readonly buffer Rope { vec4 rope[]; };
+#else
 layout(std430, binding = 0) buffer QKV { float qkv[]; };
 layout(std430, binding = 1) readonly buffer QN { float qn[]; };
 layout(std430, binding = 2) readonly buffer KN { float kn[]; };
 layout(std430, binding = 3) readonly buffer Rope { float rope[]; };
+#endif
 
 layout(push_constant) uniform Push {
   uint tokens;
@@ -46,6 +57,63 @@ layout(push_constant) uniform Push {
 
 const uint MAX_D = 256;
 
+// The RoPE position (y, x) of token t of this chunk: (0, 0) for the special tokens.
+uvec2 rope_position(uint t) {
+  const uint tl = (pc.token0 + t) % pc.tokens_per_frame;
+  if (tl < pc.patch_start) return uvec2(0u);
+  const uint p = tl - pc.patch_start;
+  return uvec2(p / pc.grid_w + 1u, p % pc.grid_w + 1u);
+}
+
+#ifdef VEC4
+void main() {
+  const uint id = gl_GlobalInvocationID.x;
+  if (id >= pc.tokens * pc.heads * 2u) return;
+  const uint which = id % 2u;  // 0 = q, 1 = k
+  const uint h = (id / 2u) % pc.heads;
+  const uint t = id / (2u * pc.heads);
+  const uint d4 = pc.head_dim / 4u;  // vec4s per head
+  const uint C4 = pc.heads * d4;
+  const uint base = pc.qkv_first + t * 3u * C4 + which * C4 + h * d4;
+  const bool norm = (pc.flags & 1u) != 0u;
+
+  float mean = 0.0, rstd = 1.0;
+  if (norm) {
+    vec4 s4 = vec4(0.0);
+    for (uint i = 0; i < d4; ++i) s4 += qkv[base + i];
+    mean = ((s4.x + s4.y) + (s4.z + s4.w)) / float(pc.head_dim);
+    vec4 v4 = vec4(0.0);
+    for (uint i = 0; i < d4; ++i) {
+      const vec4 e = qkv[base + i] - mean;
+      v4 += e * e;
+    }
+    rstd = inversesqrt(((v4.x + v4.y) + (v4.z + v4.w)) / float(pc.head_dim) + pc.eps);
+  }
+  // Normalised vec4 i of the head (weight then bias in the norm's [2d]).
+#define NORMED(i) (norm ? (qkv[base + (i)] - mean) * rstd * (which == 0u ? qn[i] : kn[i]) + \
+                          (which == 0u ? qn[d4 + (i)] : kn[d4 + (i)]) : qkv[base + (i)])
+  if ((pc.flags & 2u) == 0u) {
+    for (uint i = 0; i < d4; ++i) qkv[base + i] = NORMED(i);
+    return;
+  }
+  const uvec2 pos = rope_position(t);
+  const uint half4 = d4 / 2u, quarter4 = d4 / 4u;
+  const uint sin_off = pc.max_pos * half4;
+  for (uint part = 0; part < 2u; ++part) {
+    const uint row = (part == 0u ? pos.x : pos.y) * half4;  // table row of this half's position
+    const uint o = part * half4;
+    for (uint j = 0; j < quarter4; ++j) {
+      // Channels j and j + quarter of this half share the angle (cat(angles, angles)).
+      const vec4 c1 = rope[row + j], s1 = rope[sin_off + row + j];
+      const vec4 c2 = rope[row + j + quarter4], s2 = rope[sin_off + row + j + quarter4];
+      const vec4 x1 = NORMED(o + j), x2 = NORMED(o + j + quarter4);
+      qkv[base + o + j] = x1 * c1 - x2 * s1;
+      qkv[base + o + j + quarter4] = x2 * c2 + x1 * s2;
+    }
+  }
+#undef NORMED
+}
+#else
 void main() {
   const uint id = gl_GlobalInvocationID.x;
   if (id >= pc.tokens * pc.heads * 2u) return;
@@ -74,13 +142,8 @@ void main() {
   }
 
   if ((pc.flags & 2u) != 0u) {
-    const uint tl = (pc.token0 + t) % pc.tokens_per_frame;
-    uint py = 0u, px = 0u;
-    if (tl >= pc.patch_start) {
-      const uint p = tl - pc.patch_start;
-      py = p / pc.grid_w + 1u;
-      px = p % pc.grid_w + 1u;
-    }
+    const uvec2 yx = rope_position(t);
+    const uint py = yx.x, px = yx.y;
     const uint half_d = d / 2u, quarter = d / 4u;
     const uint sin_off = pc.max_pos * half_d;
     for (uint part = 0; part < 2u; ++part) {
@@ -99,3 +162,4 @@ void main() {
 
   for (uint i = 0; i < d; ++i) qkv[base + i] = v[i];
 }
+#endif

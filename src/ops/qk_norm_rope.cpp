@@ -47,8 +47,12 @@ void qk_norm_rope(Recorder& rec, const TensorView& qkv, int64_t heads, const Ten
   if (tokens == 0) return;
   Context& ctx = rec.ctx();
   const uint32_t local = 64;
-  const Kernel& k = ctx.kernel({"qk_norm_rope", std::vector<BindingKind>(4, BindingKind::Storage),
-                                sizeof(QkNormRopePush), {local}});
+  // head_dim % 16 == 0 (VGGT's 64): the vec4 kernel, where the chunk starts on a vec4.
+  const bool whole_vec4s = d % 16 == 0;
+  auto kernel = [&](bool vec4) -> const Kernel& {
+    return ctx.kernel({vec4 ? "qk_norm_rope_v4" : "qk_norm_rope", std::vector<BindingKind>(4, BindingKind::Storage),
+                       sizeof(QkNormRopePush), {local}});
+  };
   const BufferSpan dummy = qkv.span;
   const TensorView none{dummy, {1}, DType::F32};
   const TensorView qkv2 = qkv.reshaped({tokens, 3 * heads * d});
@@ -57,11 +61,12 @@ void qk_norm_rope(Recorder& rec, const TensorView& qkv, int64_t heads, const Ten
                                       {rows_of("qkv", qkv2), whole("q_norm", q_norm ? *q_norm : none),
                                        whole("k_norm", k_norm ? *k_norm : none), whole("rope", rope ? *rope : none)},
                                       1, max_groups * local / (2 * heads))) {
+    const bool vec4 = whole_vec4s && c[0].first % 4 == 0;
     QkNormRopePush p{uint32_t(c.rows), uint32_t(rope ? grid.tokens_per_frame : 1), uint32_t(grid.patch_start),
                      uint32_t(std::max<int64_t>(grid.grid_w, 1)), uint32_t(heads), uint32_t(d), uint32_t(max_pos), eps,
-                     (q_norm ? 1u : 0u) | (rope ? 2u : 0u), uint32_t(c[0].first), uint32_t(c.first_row)};
+                     (q_norm ? 1u : 0u) | (rope ? 2u : 0u), uint32_t(c[0].first / (vec4 ? 4 : 1)), uint32_t(c.first_row)};
     const int64_t items = c.rows * heads * 2;
-    rec.dispatch(k, {c[0].span, c[1].span, c[2].span, c[3].span}, p, {ceil_div(items, local)},
+    rec.dispatch(kernel(vec4), {c[0].span, c[1].span, c[2].span, c[3].span}, p, {ceil_div(items, local)},
                  {"qk_norm_rope", shape_string(qkv.shape), 14.0 * items * d, 16.0 * items * d});
   }
 }

@@ -115,6 +115,13 @@ std::vector<WCase> cases() {
       v.push_back({f, k, 19, 70, 1028, Epi::BiasResidualGamma});  // unrolled blocks + a partial block
       v.push_back({f, k, 5, 9, 4, Epi::ResidualInPlace});
     }
+  // Wide layers on the rotate kernel: a tile wider than N (192 of 256 columns at 16 lanes) and one
+  // that fits it (128, after narrow_rotate_tile), every epilogue operand.
+  for (F f : {F::F32, F::F16, F::I8, F::I4, F::I8G}) {
+    v.push_back({f, "rotate", 37, 192, 260, Epi::BiasResidualGamma});
+    v.push_back({f, "rotate", 9, 128, 1028, Epi::BiasGelu});
+  }
+  v.push_back({F::F32, "rotate", 5, 64, 36, Epi::ResidualInPlace});
   // Epilogues and variants on the CPU-device kernel.
   v.push_back({F::F32, "rotate", 130, 96, 256, Epi::BiasGelu});
   v.push_back({F::F32, "rotate", 17, 300, 588, Epi::Relu, 64, false});  // plain view; K of the 14x14 patch embed

@@ -50,7 +50,11 @@ TEST_P(QkNormRope, MatchesPyTorchSemantics) {
 INSTANTIATE_TEST_SUITE_P(Shapes, QkNormRope,
                          ::testing::Values(RopeCase{3, 3, 4, 4, 16, true, true}, RopeCase{1, 37, 37, 2, 64, true, true},
                                            RopeCase{2, 5, 3, 3, 32, false, true}, RopeCase{2, 2, 7, 2, 16, true, false},
-                                           RopeCase{1, 1, 1, 1, 8, true, true}),
+                                           RopeCase{1, 1, 1, 1, 8, true, true},
+                                           // head_dim % 16 == 0 runs the vec4 kernel (all the above but d = 8),
+                                           // d = 48: quarters of 3 vec4s; d = 20: the float kernel, no RoPE
+                                           RopeCase{2, 3, 5, 3, 48, true, true}, RopeCase{1, 4, 3, 2, 20, true, false},
+                                           RopeCase{1, 2, 2, 2, 64, false, true}),
                          rope_name);
 
 TEST(RopeTable, SpecialTokensAreUnrotated) {
