@@ -118,6 +118,7 @@ Allocator::Allocator(VkDevice device, VkPhysicalDevice pd, const DeviceCaps& cap
   if (force_staging_requested()) host_visible_ = false;
   const uint32_t heap = mem.memoryTypes[memory_type_].heapIndex;
   if (!std::getenv("VGGT_EDGE_MEMORY_BUDGET_MB")) stats_.budget = mem.memoryHeaps[heap].size;
+  retain_limit_ = std::min<VkDeviceSize>(256ull << 20, stats_.budget / 8);  // release() says why
   // Shared blocks are not a power of two either (create_block says why).
   if ((block_size_ & (block_size_ - 1)) == 0 && block_size_ + alignment_ <= max_allocation_) block_size_ += alignment_;
 }
@@ -140,6 +141,18 @@ Allocator::~Allocator() {
   }
   for (auto& b : blocks_)
     if (b) destroy_block(*b);
+  drop_retained(0);
+}
+
+void Allocator::drop_retained(VkDeviceSize keep_at_most) {
+  size_t drop = 0;
+  while (drop < retained_.size() && stats_.retained > keep_at_most) {
+    Block& b = *retained_[drop++];
+    stats_.retained -= b.size;
+    stats_.reserved += b.size;  // destroy_block takes it off again
+    destroy_block(b);
+  }
+  retained_.erase(retained_.begin(), retained_.begin() + ptrdiff_t(drop));
 }
 
 void Allocator::destroy_block(Block& b) {
@@ -155,20 +168,34 @@ uint32_t Allocator::create_block(VkDeviceSize bytes, const std::string& what) {
     throw OutOfDeviceMemory("device out of memory: " + what + " needs " + format_bytes(bytes) +
                             " in one range, more than the device's maxMemoryAllocationSize of " +
                             format_bytes(max_allocation_));
+  // Never a power of two: llvmpipe keys compiled shaders on whether the buffer under a texel
+  // view has a power-of-two size, so 64 MiB blocks beside odd-sized dedicated ones would compile
+  // every pipeline twice per texel binding (Recorder::dispatch says more).
+  if ((bytes & (bytes - 1)) == 0 && bytes + alignment_ <= max_allocation_) bytes += alignment_;
+  // An empty allocation of this size kept by release() is handed out again, its pages warm.
+  for (size_t i = 0; i < retained_.size(); ++i)
+    if (retained_[i]->size == bytes) {
+      std::unique_ptr<Block> b = std::move(retained_[i]);
+      retained_.erase(retained_.begin() + ptrdiff_t(i));
+      stats_.retained -= bytes;
+      b->free.clear();
+      b->free.emplace(0, bytes);
+      b->used = 0;
+      stats_.reserved += bytes;
+      stats_.peak_reserved = std::max(stats_.peak_reserved, stats_.reserved);
+      return place_block(std::move(b));
+    }
+  if (stats_.reserved + stats_.retained + bytes > stats_.budget) drop_retained(0);  // kept ones go first
   if (stats_.reserved + bytes > stats_.budget)
     throw OutOfDeviceMemory("device out of memory: " + what + " needs " + format_bytes(bytes) +
                             " more, " + format_bytes(stats_.reserved) + " of the device's " +
                             format_bytes(stats_.budget) + " are already reserved (" +
                             format_bytes(stats_.in_use) +
                             " by live tensors); use fewer frames, a smaller image, or quantized weights");
-  const auto live = std::count_if(blocks_.begin(), blocks_.end(), [](const auto& blk) { return blk != nullptr; });
-  if (uint64_t(live) >= max_allocations_)
-    throw OutOfDeviceMemory("device out of memory: " + what + " needs a new allocation, but " + std::to_string(live) +
-                            " are live, the device's maxMemoryAllocationCount");
-  // Never a power of two: llvmpipe keys compiled shaders on whether the buffer under a texel
-  // view has a power-of-two size, so 64 MiB blocks beside odd-sized dedicated ones would compile
-  // every pipeline twice per texel binding (Recorder::dispatch says more).
-  if ((bytes & (bytes - 1)) == 0 && bytes + alignment_ <= max_allocation_) bytes += alignment_;
+  if (stats_.blocks >= max_allocations_) drop_retained(0);
+  if (uint64_t(stats_.blocks) >= max_allocations_)
+    throw OutOfDeviceMemory("device out of memory: " + what + " needs a new allocation, but " +
+                            std::to_string(stats_.blocks) + " are live, the device's maxMemoryAllocationCount");
   auto b = std::make_unique<Block>();
   b->size = bytes;
   VkMemoryAllocateInfo ai{VK_STRUCTURE_TYPE_MEMORY_ALLOCATE_INFO};
@@ -198,6 +225,10 @@ uint32_t Allocator::create_block(VkDeviceSize bytes, const std::string& what) {
   stats_.reserved += bytes;
   stats_.peak_reserved = std::max(stats_.peak_reserved, stats_.reserved);
   ++stats_.blocks;
+  return place_block(std::move(b));
+}
+
+uint32_t Allocator::place_block(std::unique_ptr<Block> b) {
   for (uint32_t i = 0; i < blocks_.size(); ++i)
     if (!blocks_[i]) {
       blocks_[i] = std::move(b);
@@ -275,10 +306,21 @@ void Allocator::release(Allocation& a) {
   }
   b.used -= bytes;
   stats_.in_use -= bytes;
-  // Empty blocks go back to the driver at once: peak device memory stays what the model needs.
+  // Empty blocks go back to the driver, except the last retain_limit_ bytes of them: a streamed
+  // model frees and allocates the same sizes module after module (the aggregator's 24 block pairs),
+  // and a fresh allocation's pages fault in and are zeroed on first touch (packing weights into
+  // fresh lavapipe memory ran at 1.4 GB/s on this machine, into reused memory at 9 GB/s). Kept
+  // allocations are not counted as reserved, and are given back first when the budget needs them.
   if (b.used == 0) {
-    destroy_block(b);
-    blocks_[block].reset();
+    if (b.size <= retain_limit_) {
+      drop_retained(retain_limit_ - b.size);
+      stats_.reserved -= b.size;
+      stats_.retained += b.size;
+      retained_.push_back(std::move(blocks_[block]));
+    } else {
+      destroy_block(b);
+      blocks_[block].reset();
+    }
   }
 }
 

@@ -95,7 +95,8 @@ struct MemoryStats {
   uint64_t reserved = 0;     // bytes of VkDeviceMemory currently allocated
   uint64_t peak_reserved = 0;
   uint64_t budget = 0;       // what we allow ourselves to reserve
-  size_t blocks = 0;
+  uint64_t retained = 0;     // bytes of empty allocations kept for reuse (not in `reserved`; given back first when the budget needs them)
+  size_t blocks = 0;         // live VkDeviceMemory allocations, retained ones included
 };
 
 class Allocator {
@@ -134,7 +135,9 @@ class Allocator {
     VkDeviceSize used = 0;
   };
   uint32_t create_block(VkDeviceSize bytes, const std::string& what);
+  uint32_t place_block(std::unique_ptr<Block> b);
   void destroy_block(Block& b);
+  void drop_retained(VkDeviceSize keep_at_most);
   void release(Allocation& a);
 
   VkDevice device_;
@@ -147,6 +150,9 @@ class Allocator {
   uint32_t memory_type_ = UINT32_MAX;
   bool host_visible_ = false;
   std::vector<std::unique_ptr<Block>> blocks_;  // null entries are destroyed blocks
+  // Empty allocations kept for reuse, oldest first, at most retain_limit_ bytes (see release()).
+  std::vector<std::unique_ptr<Block>> retained_;
+  VkDeviceSize retain_limit_ = 0;
   MemoryStats stats_;
   Allocation* live_ = nullptr;  // head of the live allocations' list
   size_t live_count_ = 0;

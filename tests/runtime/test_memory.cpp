@@ -10,6 +10,7 @@
 #include "ops/elementwise.h"
 #include "runtime/vk_check.h"
 #include "support/gpu_fixture.h"
+#include "support/scoped_env.h"
 
 namespace vge::test {
 namespace {
@@ -63,6 +64,44 @@ TEST(Memory, FreedRangesCoalesceAndAreReused) {
   big.reset();
   keep.reset();
   EXPECT_EQ(a.stats().in_use, in_use);
+}
+
+// Streamed weights free and allocate the same sizes module after module: an emptied allocation is
+// kept (up to a limit) and handed out again with its pages warm, outside `reserved`.
+TEST(Memory, AnEmptiedAllocationIsKeptAndHandedOutAgain) {
+  const ScopedEnv budget("VGGT_EDGE_MEMORY_BUDGET_MB", "400");  // keeps at most 400/8 = 50 MiB
+  Context ctx;
+  Allocator& a = ctx.allocator();
+  const uint64_t reserved = a.stats().reserved;
+  VkBuffer first;
+  {
+    Buffer w = a.allocate(20ull << 20, "streamed weight");  // dedicated (>= 16 MiB)
+    first = w.span().buffer;
+    EXPECT_GT(a.stats().reserved, reserved);
+  }
+  EXPECT_EQ(a.stats().reserved, reserved) << "a kept allocation is not reserved";
+  EXPECT_GE(a.stats().retained, 20ull << 20);
+  const size_t blocks = a.stats().blocks;
+  Buffer again = a.allocate(20ull << 20, "the next module's weight");
+  EXPECT_EQ(again.span().buffer, first) << "not the kept allocation";
+  EXPECT_EQ(a.stats().retained, 0u);
+  EXPECT_EQ(a.stats().blocks, blocks) << "a new allocation was made";
+  again.reset();
+  // Past the limit the oldest kept ones go back to the driver.
+  { Buffer x = a.allocate(30ull << 20, "x"), y = a.allocate(30ull << 20, "y"); }
+  EXPECT_LE(a.stats().retained, 50ull << 20);
+}
+
+TEST(Memory, KeptAllocationsGiveWayToTheBudget) {
+  const ScopedEnv budget("VGGT_EDGE_MEMORY_BUDGET_MB", "200");
+  Context ctx;
+  Allocator& a = ctx.allocator();
+  { Buffer w = a.allocate(20ull << 20, "w"); }
+  ASSERT_GT(a.stats().retained, 0u);
+  // Fits the budget only once the kept 20 MiB are given back.
+  Buffer big = a.allocate(190ull << 20, "big");
+  EXPECT_EQ(a.stats().retained, 0u);
+  EXPECT_LE(a.stats().reserved, a.stats().budget);
 }
 
 TEST(Memory, BudgetExceededIsAClearError) {
