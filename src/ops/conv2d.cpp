@@ -47,7 +47,8 @@ void conv2d(Recorder& rec, const TensorView& x, const GemmWeight& weight, const 
   // C % 4 == 0 (every conv of the model) copies vec4s: x read as RGBA32F texels.
   const bool vec4 = C % 4 == 0;
   const VkFormat texel = vec4 ? VK_FORMAT_R32G32B32A32_SFLOAT : VK_FORMAT_R32_SFLOAT;
-  const bool storage_reads = !texel_view_fits(ctx, uint64_t(H * W * C) * 4, texel);
+  // (A frame's binding starts on an aligned texel at or before it: the limit row_chunks applies.)
+  const bool storage_reads = H * W * C > binding_limit_elements(ctx, DType::F32, texel);
   const VkFormat xfmt = storage_reads ? VK_FORMAT_UNDEFINED : texel;
   const auto frames = row_chunks(ctx, "conv2d", F, {rows_of("x", x.reshaped({F, H * W * C}), xfmt)});
   if (frames.size() > 1) {

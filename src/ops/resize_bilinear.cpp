@@ -27,7 +27,7 @@ void resize_bilinear(Recorder& rec, const TensorView& x, const TensorView& y) {
   const bool vec4 = C % 4 == 0 && y.span.offset % 16 == 0;
   const VkFormat texel = vec4 ? VK_FORMAT_R32G32B32A32_SFLOAT : VK_FORMAT_R32_SFLOAT;
   const uint32_t q = vec4 ? 4 : 1;
-  const bool storage_reads = !texel_view_fits(ctx, x.bytes(), texel);
+  const bool storage_reads = x.numel() > binding_limit_elements(ctx, DType::F32, texel);  // row_chunks' limit
   const Kernel& k = ctx.kernel({std::string(vec4 ? "resize_bilinear_v4" : "resize_bilinear") + reads_suffix(storage_reads),
                                 {read_binding(storage_reads), BindingKind::Storage}, sizeof(ResizePush), {kLocal}});
   require(uint64_t(y.numel()) < (1ull << 32), "resize_bilinear", "output beyond 32-bit indexing");

@@ -129,6 +129,27 @@ TEST_F(StorageReads, AttentionConvResizeKCenter) {
     expect_close(ref::nhwc_to_nchw(ty.to_host(), F, OH, OW, Cc), want, 5e-6, 1e-12, "resize_bilinear_sr");
     EXPECT_TRUE(built(Cc % 4 == 0 ? "resize_bilinear_v4_sr" : "resize_bilinear_sr"));
   }
+  {  // Inputs of exactly the 16 texels a view holds: the aligned binding may need one more, so storage
+     // reads (the tiny model's 2x2x16 DPT resize and its im2col once threw "exceeds one binding" here)
+    const int64_t F = 1, C = 16, H = 2, W = 2, OH = 3, OW = 3;
+    auto x = random_floats(F * C * H * W, seed + 8);
+    auto xh = ref::nchw_to_nhwc(x, F, C, H, W);
+    GuardedTensor tx(ctx, {F, H, W, C}, &xh), ty(ctx, {F, OH, OW, C});
+    Recorder rec(ctx);
+    ops::resize_bilinear(rec, tx, ty);
+    rec.run();
+    expect_close(ref::nhwc_to_nchw(ty.to_host(), F, OH, OW, C), ref::resize_bilinear_nchw(x, F, C, H, W, OH, OW), 5e-6,
+                 1e-12, "resize of 16 texels");
+    auto w = random_floats(4 * C * 9, seed + 9), b = random_floats(4, seed + 10);
+    auto wg = ops::conv_weight_to_gemm(w, 4, C, 3, 3);
+    GuardedTensor tw(ctx, {4, 9 * C}, &wg), tb(ctx, {4}, &b), tc(ctx, {F, H, W, 4});
+    Recorder rec2(ctx);
+    const TensorView bv = tb.view();
+    ops::conv2d(rec2, tx, tw, &bv, {3, 3, 1, 1}, tc, ops::Activation::None);
+    rec2.run();
+    expect_close(ref::nhwc_to_nchw(tc.to_host(), F, H, W, 4), ref::conv2d_nchw(x, F, C, H, W, w, b, 4, 3, 3, 1, 1),
+                 2e-6 * C * 9, 1e-11, "conv of 16 texels");
+  }
   {  // LayerNorm and add on whole vec4s: their storage-read vec4 variants
     const int64_t rows = 7, C = 36;
     auto x = random_floats(rows * C, seed + 5), w = random_floats(C, seed + 6), b = random_floats(C, seed + 7);
