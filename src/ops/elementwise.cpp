@@ -49,9 +49,12 @@ void run(Recorder& rec, Elementwise op, const TensorView& a, const TensorView* b
   }
   const bool b_whole = b && b_len == total;
   const bool broadcast = b && !b_whole;
-  // Whole vec4s where the sizes allow (every model tensor): see the shader. a and b as texels
-  // unless the device's texel views are smaller than its storage bindings (Mali's 1 MiB minimum).
-  const bool vec4 = total % 4 == 0 && (!broadcast || b_len % 4 == 0);
+  // Whole vec4s where the sizes and offsets allow (every model tensor; a view starting inside a vec4
+  // takes the float kernel): see the shader. With every operand on a vec4, so is every chunk's first
+  // element. a and b as texels unless the device's texel views are smaller than its storage bindings
+  // (Mali's 1 MiB minimum).
+  const bool on_vec4s = a.span.offset % 16 == 0 && y.span.offset % 16 == 0 && (!b || b->span.offset % 16 == 0);
+  const bool vec4 = total % 4 == 0 && (!broadcast || b_len % 4 == 0) && on_vec4s;
   const bool storage_reads = texel_views_smaller_than_storage(ctx);
   const VkFormat texel = vec4 && !storage_reads ? VK_FORMAT_R32G32B32A32_SFLOAT : VK_FORMAT_UNDEFINED;
   const std::vector<uint32_t> spec{local, static_cast<uint32_t>(op), broadcast ? 1u : 0u};
@@ -65,19 +68,14 @@ void run(Recorder& rec, Elementwise op, const TensorView& a, const TensorView* b
                             : b_whole ? rows_of("b", b->reshaped({total, 1}), texel)
                                       : whole("b", *b, texel);
   const int64_t granule = broadcast ? b_len : vec4 ? 4 : 1;
+  const uint32_t q = vec4 ? 4 : 1;  // push constants count vec4s
   for (const RowChunk& c : row_chunks(ctx, name, total, {rows_of("a", a1, texel), b_rows, rows_of("y", y1)}, granule)) {
-    // A view that starts inside a vec4 (a tensor's rows at an odd offset) takes the float kernel.
-    const bool aligned = vec4 && c[0].first % 4 == 0 && c[1].first % 4 == 0 && c[2].first % 4 == 0;
-    const Kernel& kc = aligned || !vec4 ? k
-                                        : ctx.kernel({"elementwise", {BindingKind::Storage, BindingKind::Storage, BindingKind::Storage},
-                                                      sizeof(ElementwisePush), spec});
-    const uint32_t q = aligned ? 4 : 1;
     const int64_t n = c.rows;
     ElementwisePush push{uint32_t(n / q), uint32_t((b_whole ? n : b_len) / q), alpha, uint32_t(c[0].first / q),
                          uint32_t(c[1].first / q), uint32_t(c[2].first / q)};
-    auto bind = [&](int i) { return aligned ? Binding(c[i].span, texel) : Binding(c[i].span); };
     // Unary ops bind a again where b would be (an aligned binding the shader never reads).
-    rec.dispatch(kc, {bind(0), b ? bind(1) : bind(0), c[2].span}, push, {grid_groups(ctx, n / q, local)},
+    const Binding a_bind(c[0].span, texel), b_bind = b ? Binding(c[1].span, texel) : a_bind;
+    rec.dispatch(k, {a_bind, b_bind, c[2].span}, push, {grid_groups(ctx, n / q, local)},
                  {name, shape_string(a.shape), double(n), double(n) * 4.0 * (b ? 3 : 2)});
   }
 }

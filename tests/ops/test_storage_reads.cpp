@@ -100,11 +100,11 @@ TEST_F(StorageReads, AttentionConvResizeKCenter) {
     expect_close(to.to_host(), want, 2e-6, 1e-11, "attention_sr");
     EXPECT_TRUE(built("attention_sr"));
   }
-  for (const int64_t Cin : {5, 8}) {  // conv2d 3x3 stride 2 (its im2col) on NHWC; Cin = 8: vec4 segments
-    const int64_t F = 2, Hh = 9, W = 7, OC = 6, k = 3, stride = 2, pad = 1;
+  // conv2d (its im2col) and the bilinear resize on NHWC against the CPU reference.
+  auto conv_matches = [&](int64_t F, int64_t Cin, int64_t Hh, int64_t W, int64_t OC, int64_t k, int64_t stride,
+                          int64_t pad, uint32_t s, const std::string& what) {
     const int64_t OH = (Hh + 2 * pad - k) / stride + 1, OW = (W + 2 * pad - k) / stride + 1;
-    auto x = random_floats(F * Cin * Hh * W, seed + 1), w = random_floats(OC * Cin * k * k, seed + 2),
-         b = random_floats(OC, seed + 3);
+    auto x = random_floats(F * Cin * Hh * W, s), w = random_floats(OC * Cin * k * k, s + 1), b = random_floats(OC, s + 2);
     auto xh = ref::nchw_to_nhwc(x, F, Cin, Hh, W);
     auto wg = ops::conv_weight_to_gemm(w, OC, Cin, k, k);
     GuardedTensor tx(ctx, {F, Hh, W, Cin}, &xh), tw(ctx, {OC, k * k * Cin}, &wg), tb(ctx, {OC}, &b),
@@ -114,42 +114,31 @@ TEST_F(StorageReads, AttentionConvResizeKCenter) {
     ops::conv2d(rec, tx, tw, &bv, {k, k, stride, pad}, ty, ops::Activation::None);
     rec.run();
     const auto want = ref::conv2d_nchw(x, F, Cin, Hh, W, w, b, OC, k, k, stride, pad);
-    expect_close(ref::nhwc_to_nchw(ty.to_host(), F, OH, OW, OC), want, 2e-6 * Cin * k * k, 1e-11, "conv2d_sr");
+    expect_close(ref::nhwc_to_nchw(ty.to_host(), F, OH, OW, OC), want, 2e-6 * Cin * k * k, 1e-11, what);
+  };
+  auto resize_matches = [&](int64_t F, int64_t C, int64_t IH, int64_t IW, int64_t OH, int64_t OW, uint32_t s,
+                            const std::string& what) {
+    auto x = random_floats(F * C * IH * IW, s);
+    auto xh = ref::nchw_to_nhwc(x, F, C, IH, IW);
+    GuardedTensor tx(ctx, {F, IH, IW, C}, &xh), ty(ctx, {F, OH, OW, C});
+    Recorder rec(ctx);
+    ops::resize_bilinear(rec, tx, ty);
+    rec.run();
+    const auto want = ref::resize_bilinear_nchw(x, F, C, IH, IW, OH, OW);
+    expect_close(ref::nhwc_to_nchw(ty.to_host(), F, OH, OW, C), want, 5e-6, 1e-12, what);
+  };
+  for (const int64_t Cin : {5, 8}) {  // 3x3 stride 2; Cin = 8: vec4 segments
+    conv_matches(2, Cin, 9, 7, 6, 3, 2, 1, seed + 1, "conv2d_sr");
     EXPECT_TRUE(built(Cin % 4 == 0 ? "conv2d_v4_sr" : "conv2d_sr"));
   }
-  for (const int64_t Cc : {3, 8}) {  // bilinear resize 9x7 -> 13x5; 8 channels: vec4s
-    const int64_t F = 2, IH = 9, IW = 7, OH = 13, OW = 5;
-    auto x = random_floats(F * Cc * IH * IW, seed + 4);
-    auto xh = ref::nchw_to_nhwc(x, F, Cc, IH, IW);
-    GuardedTensor tx(ctx, {F, IH, IW, Cc}, &xh), ty(ctx, {F, OH, OW, Cc});
-    Recorder rec(ctx);
-    ops::resize_bilinear(rec, tx, ty);
-    rec.run();
-    const auto want = ref::resize_bilinear_nchw(x, F, Cc, IH, IW, OH, OW);
-    expect_close(ref::nhwc_to_nchw(ty.to_host(), F, OH, OW, Cc), want, 5e-6, 1e-12, "resize_bilinear_sr");
+  for (const int64_t Cc : {3, 8}) {  // 9x7 -> 13x5; 8 channels: vec4s
+    resize_matches(2, Cc, 9, 7, 13, 5, seed + 4, "resize_bilinear_sr");
     EXPECT_TRUE(built(Cc % 4 == 0 ? "resize_bilinear_v4_sr" : "resize_bilinear_sr"));
   }
-  {  // Inputs of exactly the 16 texels a view holds: the aligned binding may need one more, so storage
-     // reads (the tiny model's 2x2x16 DPT resize and its im2col once threw "exceeds one binding" here)
-    const int64_t F = 1, C = 16, H = 2, W = 2, OH = 3, OW = 3;
-    auto x = random_floats(F * C * H * W, seed + 8);
-    auto xh = ref::nchw_to_nhwc(x, F, C, H, W);
-    GuardedTensor tx(ctx, {F, H, W, C}, &xh), ty(ctx, {F, OH, OW, C});
-    Recorder rec(ctx);
-    ops::resize_bilinear(rec, tx, ty);
-    rec.run();
-    expect_close(ref::nhwc_to_nchw(ty.to_host(), F, OH, OW, C), ref::resize_bilinear_nchw(x, F, C, H, W, OH, OW), 5e-6,
-                 1e-12, "resize of 16 texels");
-    auto w = random_floats(4 * C * 9, seed + 9), b = random_floats(4, seed + 10);
-    auto wg = ops::conv_weight_to_gemm(w, 4, C, 3, 3);
-    GuardedTensor tw(ctx, {4, 9 * C}, &wg), tb(ctx, {4}, &b), tc(ctx, {F, H, W, 4});
-    Recorder rec2(ctx);
-    const TensorView bv = tb.view();
-    ops::conv2d(rec2, tx, tw, &bv, {3, 3, 1, 1}, tc, ops::Activation::None);
-    rec2.run();
-    expect_close(ref::nhwc_to_nchw(tc.to_host(), F, H, W, 4), ref::conv2d_nchw(x, F, C, H, W, w, b, 4, 3, 3, 1, 1),
-                 2e-6 * C * 9, 1e-11, "conv of 16 texels");
-  }
+  // Inputs of exactly the 16 texels a view holds: the aligned binding may need one more, so storage
+  // reads (the tiny model's 2x2x16 DPT resize and its im2col once threw "exceeds one binding" here).
+  resize_matches(1, 16, 2, 2, 3, 3, seed + 8, "resize of 16 texels");
+  conv_matches(1, 16, 2, 2, 4, 3, 1, 1, seed + 9, "conv of 16 texels");
   {  // LayerNorm and add on whole vec4s: their storage-read vec4 variants
     const int64_t rows = 7, C = 36;
     auto x = random_floats(rows * C, seed + 5), w = random_floats(C, seed + 6), b = random_floats(C, seed + 7);
