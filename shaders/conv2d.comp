@@ -1,14 +1,16 @@
 #version 450
 // im2col for Conv2d on NHWC tensors (zero padding, any kernel/stride):
-//   col[r, (ky*KW + kx)*C + c] = x[f, oy*stride - pad + ky, ox*stride - pad + kx, c]   (0 outside)
-// for output pixels r = row_first + i, (f, oy, ox) = unravel(r, [F, OH, OW]). With the
+//   col[r, (ky*KW + kx)*C + c] = x[f, oy*stride - pad_top + ky, ox*stride - pad + kx, c]   (0 outside)
+// for output pixels r = row_first + i, (f, oy, ox) = unravel(r, [F, OH, OW]); pad_top = pad except for a
+// band of a frame's rows (a frame larger than one binding), whose rows above are not padding. With the
 // weight permuted to [OC, KH, KW, C], Conv2d == linear(col, weight) in NHWC.
 // Reproduces: the unfold inside torch.nn.Conv2d (the DPT heads' 3×3 / stride-2 convs).
 //
 // Bindings:   0 x [F, H, W, C] fp32 texels (R32F, RGBA32F with VEC4: reads past maxStorageBufferRange; storage
 //             with STORAGE_READS)   1 col [rows, KH*KW*C] fp32
 // Push:       Im2colPush { uint rows; uint row_first; uint H; uint W; uint C; uint OH; uint OW;
-//             uint KH; uint KW; uint stride; uint pad; }
+//             uint KH; uint KW; uint stride; uint pad; uint pad_top; uint x_first; }
+//             x_first: x's first element inside its binding (vec4s with VEC4), the aligned offset's slack
 // Spec:       0 local_size_x
 // Dispatch:   x = ceil(rows*KH*KW / local_size_x), grid-stride loop; one invocation copies the C
 //             contiguous channels of one (pixel, ky, kx) segment.
@@ -43,6 +45,8 @@ layout(push_constant) uniform Push {
   uint KH, KW;
   uint stride;
   uint pad;
+  uint pad_top;
+  uint x_first;
 } pc;
 
 void main() {
@@ -57,12 +61,12 @@ void main() {
     const uint ox = r % pc.OW;
     const uint oy = (r / pc.OW) % pc.OH;
     const uint f = r / (pc.OW * pc.OH);
-    const int iy = int(oy * pc.stride + ky) - int(pc.pad);
+    const int iy = int(oy * pc.stride + ky) - int(pc.pad_top);
     const int ix = int(ox * pc.stride + kx) - int(pc.pad);
     const uint len = SEG_LEN;
     const uint out0 = seg * len;
     if (iy >= 0 && ix >= 0 && iy < int(pc.H) && ix < int(pc.W)) {
-      const uint in0 = ((f * pc.H + uint(iy)) * pc.W + uint(ix)) * len;
+      const uint in0 = pc.x_first + ((f * pc.H + uint(iy)) * pc.W + uint(ix)) * len;
       for (uint c = 0; c < len; ++c) col[out0 + c] = SEG_READ(in0 + c);
     } else {
       for (uint c = 0; c < len; ++c) col[out0 + c] = ZERO;

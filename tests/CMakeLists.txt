@@ -27,7 +27,8 @@ vge_add_test(test_ops ops/test_elementwise.cpp ops/test_layer_norm.cpp ops/test_
          ops/test_attention.cpp ops/test_qk_norm_rope.cpp ops/test_patch_im2col.cpp ops/test_assemble_tokens.cpp
          ops/test_copy_rows.cpp ops/test_adaln_modulate.cpp ops/test_conv2d.cpp ops/test_conv_transpose2d.cpp
          ops/test_resize_bilinear.cpp ops/test_avg_pool2x2_nhwc.cpp ops/test_sample_points_bilinear.cpp
-         ops/test_corr_sample.cpp ops/test_large_bindings.cpp ops/test_kcenter.cpp ops/test_storage_reads.cpp)
+         ops/test_corr_sample.cpp ops/test_large_bindings.cpp ops/test_kcenter.cpp ops/test_storage_reads.cpp
+         ops/test_small_bindings.cpp)
 target_link_libraries(test_ops PRIVATE vge_ops vge_ops_ref vge_quant)
 target_link_libraries(test_runtime PRIVATE vge_ops vge_model)  # vge_model: test_weights_release
 # Weights uploaded as on a discrete GPU: through a host buffer and staging instead of straight into

@@ -20,9 +20,12 @@ trap 'rm -rf "$logs"' EXIT
 # and, for time, the *Large* tests (bindings past 128 MiB, the clamped maxStorageBufferRange of
 # every profile here as of lavapipe; under the 65,536-texel profiles they would also take the
 # storage reads at scale: not covered by this step).
-# The tiny model: every op of the real forward pass, end to end.
+# The tiny model: every op of the real forward pass, end to end. VGGT-1B recorded memory-only
+# (MemoryOnly1B.*, seconds): every dispatch of 8 frames of 518² and 32 of 518×392 checked against
+# the profile's binding limits and alignments (MoltenVK's 65,536 texels, 128 MiB and 256-byte offsets
+# once stopped it at 8 frames: the fused QKV, a DPT head's full-resolution map, its 2-wide last conv).
 ops_filter='*Gemm*:*Attention*:*Conv2d*:*Resize*:*KCenter*:*LayerNorm*:*Softmax*:*QkNormRope*:RowChunks.*-*Large*'
-model_filter='TinyA.*'
+model_filter='TinyA.*:MemoryOnly1B.*'
 
 # The refusals a profile may cause: a kernel whose SPIR-V needs a feature the profile took away
 # (Context::kernel, runtime/spirv_requirements.h), attention's own check for subgroup shuffles,
@@ -89,7 +92,7 @@ for r in "${runs[@]}"; do
   n_ops=$(check "$name" "$width" "$expect" "$logs/ops.log" "$build/tests/test_ops" --gtest_filter="$ops_filter") || status=1
   n_model=$(check "$name" "$width" "$expect" "$logs/model.log" "$build/tests/test_model_forward" --gtest_filter="$model_filter") || status=1
   passed=$(grep -hoE '\[  PASSED  \] [0-9]+' "$logs/ops.log" "$logs/model.log" | awk '{s += $4} END {print s + 0}')
-  printf '[profiles] %-24s LP_NATIVE_VECTOR_WIDTH=%s: %s passed, refused as expected: %s op tests, %s tiny-model tests (%d s)\n' \
+  printf '[profiles] %-24s LP_NATIVE_VECTOR_WIDTH=%s: %s passed, refused as expected: %s op tests, %s model tests (%d s)\n' \
     "$name" "$width" "$passed" "${n_ops:-0}" "${n_model:-0}" $((SECONDS - t)) >&2
 done
 exit "$status"

@@ -1,5 +1,6 @@
 #include "ops/attention.h"
 
+#include <algorithm>
 #include <cmath>
 #include <tuple>
 
@@ -77,6 +78,72 @@ void attention_padded(Recorder& rec, const AttentionShape& s, const HeadRows& q,
   rec.hold(std::move(op));
 }
 
+
+// Whether q, k and v each fit one binding of this kind bound whole (row_chunks' `whole`).
+bool binds_whole(const Context& ctx, const HeadRows& q, const HeadRows& k, const HeadRows& v, VkFormat texel) {
+  const int64_t limit = binding_limit_elements(ctx, DType::F32, texel);
+  return q.data.numel() <= limit && k.data.numel() <= limit && v.data.numel() <= limit;
+}
+
+// Q, K or V larger than any one binding (the fused QKV of 8 frames of 518² is 129 MiB, past the
+// 65,536 texels and 128 MiB of MoltenVK and of the spec minimum). Batches and heads are
+// independent: batches go in chunks whose rows fit a binding, bound where they lie (frame
+// attention); where one batch is too large (global attention), groups of heads are copied into
+// compact [tokens, heads·head_dim] tensors that do fit, one group after another, each
+// writing its columns of the output in place. Only such devices pay for the copies.
+void attention_split(Recorder& rec, const AttentionShape& s, const HeadRows& q, const HeadRows& k, const HeadRows& v,
+                     const HeadRows& o, float scale) {
+  Context& ctx = rec.ctx();
+  const int64_t limit = std::max(binding_limit_elements(ctx, DType::F32, VK_FORMAT_R32G32B32A32_SFLOAT),
+                                 binding_limit_elements(ctx, DType::F32, VK_FORMAT_UNDEFINED));
+  // Sub-views start on an offset either binding kind accepts.
+  const int64_t align = int64_t(std::max<uint64_t>({ctx.caps().min_storage_buffer_offset_alignment,
+                                                    ctx.caps().min_texel_buffer_offset_alignment, 16})) / 4;
+  // Batches per chunk: the most whose rows fit one binding (aligned below the first row), for q, k and v.
+  int64_t nb = s.batches;
+  for (const auto& [r, tokens] : {std::pair{&q, s.nq}, {&k, s.nk}, {&v, s.nk}}) {
+    const int64_t one = (tokens - 1) * r->tstride + s.heads * s.head_dim + align - 1;
+    nb = std::min(nb, one > limit ? 0 : r->bstride > 0 ? (limit - one) / r->bstride + 1 : s.batches);
+  }
+  if (nb > 0) {
+    // The rows of batches [b0, b0 + n) of r, as a view from an aligned offset at or below them.
+    const auto batch_rows = [&](const HeadRows& r, int64_t b0, int64_t n, int64_t tokens) {
+      const int64_t begin = r.base + b0 * r.bstride, at = int64_t(r.data.span.offset / 4);
+      const int64_t from = std::max<int64_t>(0, begin - (at + begin) % align);
+      const int64_t to = begin + (n - 1) * r.bstride + (tokens - 1) * r.tstride + s.heads * s.head_dim;
+      return HeadRows{r.data.reshaped({r.data.numel()}).rows(from, to - from), begin - from, r.tstride, r.bstride};
+    };
+    for (int64_t b0 = 0; b0 < s.batches; b0 += nb) {
+      const int64_t n = std::min(nb, s.batches - b0);
+      attention(rec, {n, s.nq, s.nk, s.heads, s.head_dim}, batch_rows(q, b0, n, s.nq), batch_rows(k, b0, n, s.nk),
+                batch_rows(v, b0, n, s.nk), {o.data, o.base + b0 * o.bstride, o.tstride, o.bstride}, scale);
+    }
+    return;
+  }
+  const int64_t d = s.head_dim, per_head = std::max(s.nq, s.nk) * d;  // floats of one head of one batch
+  require(per_head <= limit, "attention",
+          "one head of " + std::to_string(std::max(s.nq, s.nk)) + " tokens (" + format_bytes(uint64_t(per_head) * 4) +
+              ") exceeds one binding (" + format_bytes(uint64_t(limit) * 4) + "): too many tokens for this device");
+  // Heads per group: as many as fit, up to 16 MiB per copy (the three are held until the
+  // recording runs; a forward near its memory budget has little more to spare).
+  constexpr int64_t kGroupFloats = int64_t(16) << 18;
+  const int64_t heads = std::min(s.heads, std::max<int64_t>(1, std::min(limit, kGroupFloats) / per_head));
+  auto compact = [&](int64_t tokens, const char* name) {
+    return Tensor(ctx, {tokens, heads * d}, DType::F32, std::string("attention.group_") + name);
+  };
+  Tensor qg = compact(s.nq, "q"), kg = compact(s.nk, "k"), vg = compact(s.nk, "v");
+  for (int64_t b = 0; b < s.batches; ++b)
+    for (int64_t h0 = 0; h0 < s.heads; h0 += heads) {
+      const int64_t nh = std::min(heads, s.heads - h0), cols = nh * d;
+      for (const auto& [src, dst, tokens] : {std::tuple{&q, &qg, s.nq}, {&k, &kg, s.nk}, {&v, &vg, s.nk}})
+        copy_rows(rec, src->data, src->base + b * src->bstride + h0 * d, src->tstride, *dst, 0, cols, tokens, cols);
+      attention(rec, {1, s.nq, s.nk, nh, d}, {qg, 0, cols, s.nq * cols}, {kg, 0, cols, s.nk * cols},
+                {vg, 0, cols, s.nk * cols}, {o.data, o.base + b * o.bstride + h0 * d, o.tstride, o.bstride}, scale);
+    }
+  rec.hold(std::move(qg));
+  rec.hold(std::move(kg));
+  rec.hold(std::move(vg));
+}
 }  // namespace
 
 void attention(Recorder& rec, const AttentionShape& s, const HeadRows& q, const HeadRows& k,
@@ -100,12 +167,15 @@ void attention(Recorder& rec, const AttentionShape& s, const HeadRows& q, const 
   require(ctx.caps().subgroup_shuffle, "attention", "the device lacks subgroup shuffles");
   const uint32_t S = subgroup_width(ctx);
   const uint32_t rows = queries_per_group(ctx);
-  // Q, K and V are bound whole (every query reads all keys): as vec4 texel views where they fit
-  // maxTexelBufferElements, else as storage buffers (which then must fit maxStorageBufferRange:
-  // row_chunks below refuses them by name otherwise).
+  // Q, K and V are bound whole (every query reads all keys): as vec4 texel views where all three
+  // fit maxTexelBufferElements, else as storage buffers where they fit maxStorageBufferRange, else
+  // (the fused QKV of 8 frames of 518² is 129 MiB, past the 65,536 texels and 128 MiB of MoltenVK and
+  // of the spec minimum) by groups of heads copied out to fit.
   const VkFormat texel = VK_FORMAT_R32G32B32A32_SFLOAT;
-  bool storage_reads = false;
-  for (const HeadRows* r : {&q, &k, &v}) storage_reads = storage_reads || !texel_view_fits(ctx, r->data.bytes(), texel);
+  const bool texel_fits = binds_whole(ctx, q, k, v, texel);
+  if (!texel_fits && !binds_whole(ctx, q, k, v, VK_FORMAT_UNDEFINED))
+    return attention_split(rec, s, q, k, v, o, scale);
+  const bool storage_reads = !texel_fits;
   const BindingKind in = read_binding(storage_reads);
   // One workgroup is one subgroup of S lanes and the shader shuffles across all of them: the
   // size is pinned and every lane must be there (Context::kernel refuses devices that cannot).

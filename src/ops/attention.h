@@ -3,9 +3,11 @@
 // an online fp32 softmax, batched over frames × heads (frame attention) or over
 // heads across all tokens (global attention). Memory O(N·d): no score matrix.
 // Bindings: the output is split by batches or query rows (ops/row_chunks.h); Q, K and V cannot
-// split (every query reads every key) and are bound whole as vec4 texel buffers, so the fused
-// QKV must fit maxTexelBufferElements texels (lavapipe: 2 GiB, global attention of ~160 frames at
-// 518²); past that the recorder's error names the kernel and the size.
+// split by rows (every query reads every key) and are bound whole, as vec4 texel buffers where
+// they fit maxTexelBufferElements, else as storage buffers; where neither holds them (MoltenVK and
+// the spec minimum: 65,536 texels, 128 MiB, passed by the fused QKV of 8 frames of 518²) the op
+// copies groups of heads out into tensors that fit and attends group by group. Only a single head
+// of one batch larger than a binding is refused (~500,000 tokens of head_dim 64 at 128 MiB).
 #include <cstdint>
 
 #include "runtime/recorder.h"

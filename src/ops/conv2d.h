@@ -11,7 +11,8 @@
 namespace vge::ops {
 
 struct Im2colPush {
-  uint32_t rows, row_first, H, W, C, OH, OW, KH, KW, stride, pad;
+  uint32_t rows, row_first, H, W, C, OH, OW, KH, KW, stride, pad, pad_top;
+  uint32_t x_first;  // elements read (vec4s with VEC4, else floats) before the first frame inside x's binding
 };
 static_assert(sizeof(Im2colPush) <= 128);
 

@@ -1,7 +1,9 @@
 #include "ops/gemm.h"
 
+#include <algorithm>
 #include <cstdio>
 #include <cstring>
+#include <numeric>
 #include <utility>
 
 #include "ops/common.h"
@@ -247,14 +249,19 @@ VkFormat x_view_format(const GemmPlan& plan, bool x_f16) {
 
 // Storage reads where a texel view of W, of the int4 group table or of the smallest X chunk
 // (`rows` rows) would exceed maxTexelBufferElements, or where an fp16 X has no fp16 texel format.
+// rows: the fewest rows of x a chunk holds; M: all of them.
 bool needs_storage_reads(const Context& ctx, const GemmPlan& plan, const GemmWeight& w, bool x_f16, int64_t rows,
-                         int64_t K) {
+                         int64_t M, int64_t K) {
   if (x_f16 && !ctx.caps().texel_f16) return true;
   // The bound sizes (a weight packed for the rotate kernel is longer than N rows).
-  const uint64_t w_bytes = w.data.size, g_bytes = w.groups.size;
-  const uint64_t x_bytes = uint64_t(rows) * uint64_t(K) * (x_f16 ? 2 : 4);
+  const uint64_t w_bytes = w.data.size, g_bytes = w.groups.size, x_row = uint64_t(K) * (x_f16 ? 2 : 4);
+  const VkFormat xf = x_view_format(plan, x_f16);
+  // Texel views smaller than storage bindings (65,536 texels, 1 MiB, on Mali and MoltenVK against
+  // 128 MiB or more): an x past one view would split into chunks of a few hundred rows (VGGT-1B at
+  // 32 frames: 384k dispatches per forward instead of 26k); storage reads bind it in one.
+  if (texel_views_smaller_than_storage(ctx) && !texel_view_fits(ctx, uint64_t(M) * x_row, xf)) return true;
   return !texel_view_fits(ctx, w_bytes, weight_view_format(plan, w.format, K)) ||
-         !texel_view_fits(ctx, g_bytes, VK_FORMAT_R32_UINT) || !texel_view_fits(ctx, x_bytes, x_view_format(plan, x_f16));
+         !texel_view_fits(ctx, g_bytes, VK_FORMAT_R32_UINT) || !texel_view_fits(ctx, uint64_t(rows) * x_row, xf);
 }
 
 }  // namespace
@@ -287,16 +294,20 @@ void linear(Recorder& rec, const TensorView& x, const GemmWeight& w, const Tenso
   if (plan.kernel == GemmKernel::Rotate && !ctx.kernel_options().gemm_tile)  // a forced tile is kept
     plan.tile = narrow_rotate_tile(plan.tile, N, plan.lanes);
   const bool x_f16 = x.dtype == DType::F16, y_f16 = y.dtype == DType::F16;
-  // Chunks of 64 rows (128 with a 2-byte operand) keep every chunk offset a multiple of 256 bytes.
+  // Chunks of align_rows rows keep every chunk offset a multiple of 256 bytes: 16 rows (32 with a
+  // 2-byte operand) for rows of 4 or more elements, more for narrower ones (a DPT head's last 1×1
+  // conv has rows of 2 floats: 32 rows).
   const uint64_t xsize = dtype_size(x.dtype), ysize = dtype_size(y.dtype);
-  const int64_t align_rows = 256 / (4 * int64_t(std::min(xsize, ysize)));
+  const auto rows_to_256 = [](uint64_t row_bytes) { return int64_t(256 / std::gcd<uint64_t>(256, row_bytes)); };
+  const int64_t align_rows = std::max({256 / (4 * int64_t(std::min(xsize, ysize))), rows_to_256(uint64_t(K) * xsize),
+                                       rows_to_256(uint64_t(N) * ysize)});
   require(plan.kernel != GemmKernel::KSplit || (!x_f16 && !y_f16), "linear",
           std::string("the ksplit kernel takes F32 activations only (x ") + dtype_name(x.dtype) + ", y " +
               dtype_name(y.dtype) + ")");
   require(w.packed_lanes == 0 || (plan.kernel == GemmKernel::Rotate && plan.lanes == w.packed_lanes), "linear",
           "weight packed for the " + std::to_string(w.packed_lanes) + "-lane rotate kernel, but this call runs " +
               gemm_kernel_name(plan.kernel) + " (upload weights after choosing VGGT_EDGE_GEMM_KERNEL)");
-  const bool storage_reads = needs_storage_reads(ctx, plan, w, x_f16, std::min(M, align_rows), K);
+  const bool storage_reads = needs_storage_reads(ctx, plan, w, x_f16, std::min(M, align_rows), M, K);
   if (storage_reads) {
     // The cooperative-matrix kernel (prebuilt SPIR-V, tested on Mesa 26 only) and the ksplit
     // comparison kernel read texel buffers only: the tiled kernel serves such devices instead.
