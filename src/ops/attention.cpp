@@ -13,19 +13,26 @@ namespace vge::ops {
 
 namespace {
 // Queries per workgroup and keys per lane per block (`bench attention`, Mesa 22.3 llvmpipe,
-// 1374 tokens, 16×64): every K/V texel fetch is a call on llvmpipe, so more query rows per fetch
-// pay even though their registers spill — R = 4: 31, 8: 40, 16: 49, 32: 49 GFLOP/s; KT = 2
-// keys per lane gave nothing (47.5 at R = 16). VGGT_EDGE_ATTN_ROWS / VGGT_EDGE_ATTN_KEYS
-// override them for experiments (ctx.kernel_options()).
-// 16 rows suit llvmpipe (above); GPUs keep registers for occupancy instead (4, their old
-// default, not yet measured on one).
-uint32_t queries_per_group(const Context& ctx) {
+// AVX-512 Zen 4, 16 heads of 64): every K/V texel fetch is a call on llvmpipe, so more query rows
+// per fetch pay even though their registers spill. At 8 lanes (1374 tokens): R = 4: 31, 8: 40,
+// 16: 49, 32: 49 GFLOP/s, KT = 2 nothing at R = 16 then; at 16 lanes (session 13, 1041 tokens as
+// one 518×392 frame, GFLOP/s of 2-3 runs): R16 KT1 54-61, R16 KT2 62-67, R24 KT2 77-79,
+// R32 KT2 74-82 (also 2082 and 4164 tokens, 2 batches, head_dim 128: 1.09-1.33x R16 KT1),
+// R32 KT4 3.5 and R48/R64 8-11 (spilled past what the JIT copes with); at 8 lanes R32 KT2 55
+// against R16 KT1 47, at 4 lanes R16 KT2 32 against 27. R32 costs ~2 s more compile once per
+// machine (3.4 s vs 1.2 s cold). So R = 32 where a lane holds at most 2 vec4 chunks of a head
+// (DC ≤ 2: 16 lanes and head_dim ≤ 128), else 16; KT = 2. VGGT_EDGE_ATTN_ROWS /
+// VGGT_EDGE_ATTN_KEYS override them for experiments (ctx.kernel_options()).
+// GPUs keep registers for occupancy instead (4 rows, 1 key, not yet measured on one).
+uint32_t queries_per_group(const Context& ctx, uint32_t lanes, int64_t head_dim) {
   if (const uint32_t rows = ctx.kernel_options().attention_rows) return rows;
-  return ctx.caps().vk_type == VK_PHYSICAL_DEVICE_TYPE_CPU ? 16 : 4;
+  if (ctx.caps().vk_type != VK_PHYSICAL_DEVICE_TYPE_CPU) return 4;
+  const int64_t chunks_per_lane = (head_dim / 4 + lanes - 1) / lanes;
+  return lanes >= 16 && chunks_per_lane <= 2 ? 32 : 16;
 }
 uint32_t keys_per_lane(const Context& ctx) {
-  const uint32_t keys = ctx.kernel_options().attention_keys;
-  return keys ? keys : 1;
+  if (const uint32_t keys = ctx.kernel_options().attention_keys) return keys;
+  return ctx.caps().vk_type == VK_PHYSICAL_DEVICE_TYPE_CPU ? 2 : 1;
 }
 
 void check_rows(const HeadRows& r, const AttentionShape& s, int64_t tokens, const char* name, bool texel) {
@@ -166,7 +173,7 @@ void attention(Recorder& rec, const AttentionShape& s, const HeadRows& q, const 
   Context& ctx = rec.ctx();
   require(ctx.caps().subgroup_shuffle, "attention", "the device lacks subgroup shuffles");
   const uint32_t S = subgroup_width(ctx);
-  const uint32_t rows = queries_per_group(ctx);
+  const uint32_t rows = queries_per_group(ctx, S, s.head_dim);
   // Q, K and V are bound whole (every query reads all keys): as vec4 texel views where all three
   // fit maxTexelBufferElements, else as storage buffers where they fit maxStorageBufferRange, else
   // (the fused QKV of 8 frames of 518² is 129 MiB, past the 65,536 texels and 128 MiB of MoltenVK and
