@@ -118,11 +118,12 @@ void conv2d(Recorder& rec, const TensorView& x, const GemmWeight& weight, const 
   // One frame larger than any binding (518² × 128 channels = 137 MB, the DPT's output_conv2 input, past
   // the 128 MiB of MoltenVK and the spec minimum): bands of output rows, each bound with the input
   // rows it reads.
-  const int64_t row_floats = W * C, band = (limit / row_floats - s.kh) / s.stride + 1;
+  const int64_t row_floats = W * C;
   require(limit / row_floats >= s.kh, "conv2d",
           "x " + shape_string(x.shape) + ": " + std::to_string(s.kh) + " input rows of " +
               format_bytes(uint64_t(s.kh * row_floats) * 4) + " exceed one binding (" + format_bytes(uint64_t(limit) * 4) +
               ")");
+  const int64_t band = (limit / row_floats - s.kh) / s.stride + 1;  // output rows whose input rows fit
   for (int64_t f = 0; f < F; ++f) {
     const TensorView xf = x.rows(f, 1).reshaped({H, row_floats}), yf = y.rows(f, 1).reshaped({OH, OW * OC});
     for (int64_t oy0 = 0; oy0 < OH; oy0 += band) {
