@@ -50,9 +50,10 @@ TEST(ProfileCli, TinyFixtureWritesProfileAndTraceAndComparesWithItself) {
   EXPECT_GT(j["roof"]["fma_gflops"].get<double>(), 0);
   EXPECT_GT(j["roof"]["bandwidth_gbps"].get<double>(), 0);
   // At the fixture's 56x56 the launch gaps are a large share (test_profile_tiny.cpp says why):
-  // the dispatches and their gaps account for the wall together.
+  // the dispatches and their gaps account for the wall together. The gaps grow with the machine's
+  // load (0.36 with the suite's two jobs and a third process on 2 cores, 0.62-0.84 beside one): `covered` is the check.
   const double ratio = j["timing"]["ratio"], covered = j["timing"]["covered"];
-  EXPECT_GT(ratio, 0.5);
+  EXPECT_GT(ratio, 0.2);
   EXPECT_LT(ratio, 1.1);
   EXPECT_NEAR(covered, 1.0, 0.01);
   ASSERT_FALSE(j["ops"].empty());
