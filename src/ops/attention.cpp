@@ -85,7 +85,6 @@ void attention_padded(Recorder& rec, const AttentionShape& s, const HeadRows& q,
   rec.hold(std::move(op));
 }
 
-
 // Whether q, k and v each fit one binding of this kind bound whole (row_chunks' `whole`).
 bool binds_whole(const Context& ctx, const HeadRows& q, const HeadRows& k, const HeadRows& v, VkFormat texel) {
   const int64_t limit = binding_limit_elements(ctx, DType::F32, texel);
