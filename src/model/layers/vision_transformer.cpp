@@ -4,6 +4,7 @@
 #include "ops/assemble_tokens.h"
 #include "ops/patch_im2col.h"
 #include "runtime/vk_check.h"
+#include "vggt_edge/interrupt.h"
 
 namespace vge::model {
 
@@ -73,6 +74,8 @@ Tensor DinoVisionTransformer::forward(Recorder& rec, const TensorView& images, C
     b.forward(rec, x, ws, nullptr);
     rec.run();  // one submission per block: progress and bounded command buffers
     w_.done_with(p + ".");
+    // Ctrl-C stops here too: the 24 blocks of VGGT-1B's DINO at 4 frames of 518² take about a minute.
+    throw_if_stopped("patch_embed block " + std::to_string(i + 1) + "/" + std::to_string(cfg_.depth));
   }
   if (capture) capture->keep(rec, "inter.dino.x_prenorm", x, {F, T, C});
   norm_.forward(rec, x, x);
