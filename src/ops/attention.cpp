@@ -100,8 +100,7 @@ bool binds_whole(const Context& ctx, const HeadRows& q, const HeadRows& k, const
 void attention_split(Recorder& rec, const AttentionShape& s, const HeadRows& q, const HeadRows& k, const HeadRows& v,
                      const HeadRows& o, float scale) {
   Context& ctx = rec.ctx();
-  const int64_t limit = std::max(binding_limit_elements(ctx, DType::F32, VK_FORMAT_R32G32B32A32_SFLOAT),
-                                 binding_limit_elements(ctx, DType::F32, VK_FORMAT_UNDEFINED));
+  const int64_t limit = largest_binding_elements(ctx, DType::F32, VK_FORMAT_R32G32B32A32_SFLOAT);
   // Sub-views start on an offset either binding kind accepts.
   const int64_t align = int64_t(std::max<uint64_t>({ctx.caps().min_storage_buffer_offset_alignment,
                                                     ctx.caps().min_texel_buffer_offset_alignment, 16})) / 4;

@@ -1,7 +1,5 @@
 #include "ops/conv2d.h"
 
-#include <numeric>
-
 #include "ops/common.h"
 #include "ops/copy_rows.h"
 #include "ops/operand_reads.h"
@@ -61,7 +59,7 @@ void im2col_linear(Recorder& rec, const TensorView& x, const GemmWeight& weight,
   // Column rows per chunk: 32 MiB or one binding, whichever is less, in a multiple of the rows that
   // keep each chunk's y on 256 bytes (64 rows, fewer for wide rows) — the GEMM binds y from there.
   const int64_t col_floats = std::min<int64_t>(kColumnBytes / 4, binding_limit_elements(ctx, DType::F32, VK_FORMAT_UNDEFINED));
-  const int64_t y_rows_to_256 = int64_t(256 / std::gcd<uint64_t>(256, uint64_t(OC) * 4));
+  const int64_t y_rows_to_256 = rows_to_256_bytes(uint64_t(OC) * 4);
   int64_t chunk = col_floats / K;
   if (chunk < rows) {
     require(chunk >= y_rows_to_256, "conv2d",
@@ -112,8 +110,9 @@ void conv2d(Recorder& rec, const TensorView& x, const GemmWeight& weight, const 
     return;
   }
   Context& ctx = rec.ctx();
-  const int64_t limit = std::max(binding_limit_elements(ctx, DType::F32, VK_FORMAT_R32G32B32A32_SFLOAT),
-                                 binding_limit_elements(ctx, DType::F32, VK_FORMAT_UNDEFINED));
+  // im2col's own texel format (R32F for C not a multiple of 4: a quarter of the RGBA32F view's floats).
+  const int64_t limit = largest_binding_elements(
+      ctx, DType::F32, C % 4 == 0 ? VK_FORMAT_R32G32B32A32_SFLOAT : VK_FORMAT_R32_SFLOAT);
   if (H * W * C <= limit) return im2col_linear(rec, x, weight, bias, s, s.pad, y, act);
   // One frame larger than any binding (518² × 128 channels = 137 MB, the DPT's output_conv2 input, past
   // the 128 MiB of MoltenVK and the spec minimum): bands of output rows, each bound with the input

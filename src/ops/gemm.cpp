@@ -3,7 +3,6 @@
 #include <algorithm>
 #include <cstdio>
 #include <cstring>
-#include <numeric>
 #include <utility>
 
 #include "ops/common.h"
@@ -298,9 +297,8 @@ void linear(Recorder& rec, const TensorView& x, const GemmWeight& w, const Tenso
   // 2-byte operand) for rows of 4 or more elements, more for narrower ones (a DPT head's last 1×1
   // conv has rows of 2 floats: 32 rows).
   const uint64_t xsize = dtype_size(x.dtype), ysize = dtype_size(y.dtype);
-  const auto rows_to_256 = [](uint64_t row_bytes) { return int64_t(256 / std::gcd<uint64_t>(256, row_bytes)); };
-  const int64_t align_rows = std::max({256 / (4 * int64_t(std::min(xsize, ysize))), rows_to_256(uint64_t(K) * xsize),
-                                       rows_to_256(uint64_t(N) * ysize)});
+  const int64_t align_rows = std::max({256 / (4 * int64_t(std::min(xsize, ysize))), rows_to_256_bytes(uint64_t(K) * xsize),
+                                       rows_to_256_bytes(uint64_t(N) * ysize)});
   require(plan.kernel != GemmKernel::KSplit || (!x_f16 && !y_f16), "linear",
           std::string("the ksplit kernel takes F32 activations only (x ") + dtype_name(x.dtype) + ", y " +
               dtype_name(y.dtype) + ")");

@@ -55,6 +55,10 @@ int64_t binding_limit_elements(const Context& ctx, DType dtype, VkFormat texel) 
   return raw_limit(ctx, dtype, texel) - slack;
 }
 
+int64_t largest_binding_elements(const Context& ctx, DType dtype, VkFormat texel) {
+  return std::max(binding_limit_elements(ctx, dtype, texel), binding_limit_elements(ctx, dtype, VK_FORMAT_UNDEFINED));
+}
+
 std::vector<RowChunk> row_chunks(const Context& ctx, const char* op, int64_t rows,
                                  std::initializer_list<RowOperand> operands, int64_t granule, int64_t max_rows) {
   std::vector<RowChunk> chunks;

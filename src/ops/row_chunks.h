@@ -60,4 +60,17 @@ std::vector<RowChunk> row_chunks(const Context& ctx, const char* op, int64_t row
 // texels × components), after the alignment slack a chunk may lose. Exposed for tests.
 int64_t binding_limit_elements(const Context& ctx, DType dtype, VkFormat texel);
 
+// The larger of binding_limit_elements for a texel view of `texel` and for a storage binding: how
+// much of one tensor an op that has both kinds of reads can bind whole (beyond it, the op splits).
+int64_t largest_binding_elements(const Context& ctx, DType dtype, VkFormat texel);
+
+// Rows of `row_bytes` each after which an offset is again a multiple of 256 bytes (the largest
+// minStorageBufferOffsetAlignment the spec allows): chunks of a multiple of it start where any
+// device can bind them.
+inline int64_t rows_to_256_bytes(uint64_t row_bytes) {
+  uint64_t rows = 1;
+  while ((rows * row_bytes) % 256 != 0) rows *= 2;
+  return int64_t(rows);
+}
+
 }  // namespace vge::ops
